@@ -234,7 +234,7 @@ def test_astar_cost_equals_dijkstra_without_pushes(blocks, bins):
     others = tuple(n for n in maps.names if n != "target")
     layers = build_layers(maps, maps.M_prime, (), others, problem.gripper, config)
     search = _Search(layers, problem, CF, 0.0)
-    start = (*maps.grid.cell_of_xy(0.05, 0.22), 0, ())
+    start = search.state(*maps.grid.cell_of_xy(0.05, 0.22), 0, ())
     if search.penalty(start[0], start[1], 0, ()) is None:
         assert result.status is PlanStatus.INVALID_START
         return

@@ -16,6 +16,7 @@ import time
 from dataclasses import dataclass
 
 import numpy as np
+from scipy import ndimage
 
 from impact.costmap.push import SWEEP_STEP_CELLS
 from impact.planning.gripper import yaw_of_bin
@@ -102,6 +103,25 @@ class _Search:
         ]
         self._contacts: dict = {}
         self._sweeps: dict = {}
+        self._placements: dict = {}
+        ii, jj = np.indices(layers.shape)
+        self._interior = (ii > 0) & (ii < self.nx - 1) & (jj > 0) & (jj < self.ny - 1)
+        lam = problem.config.lambda_m
+        self._offsets = tuple((di * self.ny + dj, di, dj, lam * d) for di, dj, d in NEIGHBOURS)
+        self.h = layers.heuristic.ravel().tolist()
+        self.goal = [a.ravel().tolist() for a in layers.goal]
+        # A state is (i, j, yaw bin, arrangement id): D is interned, so keys hash as ints.
+        self.arrangements: list[tuple] = []
+        self._arrangement_ids: dict[tuple, int] = {}
+        self.state(0, 0, 0, ((0, 0),) * self.n_obj)
+
+    def state(self, i: int, j: int, b: int, disp: tuple) -> tuple[int, int, int, int]:
+        """The search key of the tool at cell (i, j), yaw bin b, with the objects at D."""
+        a = self._arrangement_ids.get(disp)
+        if a is None:
+            a = self._arrangement_ids[disp] = len(self.arrangements)
+            self.arrangements.append(disp)
+        return (i, j, b, a)
 
     # -- state evaluation ---------------------------------------------------------------
     def penalty(self, i: int, j: int, b: int, disp: tuple) -> float | None:
@@ -125,6 +145,44 @@ class _Search:
                     mean += omean[b][o_at]
         cfg = self.cfg
         return cfg.w_mean * max(0.0, mean) + cfg.w_contact * contact + self.prox[b][at]
+
+    def placements(self, a: int) -> tuple[tuple[list[float], ...], tuple[list[int], ...]]:
+        """For one arrangement D of the pushable objects (by id): P(s) at every cell and yaw
+        bin, flat per bin, inf where invalid (the same values as `penalty`), and a bit mask
+        per cell of the objects a Push could start on from there (the gripper is next to the
+        object, not in it). Computed once per D with numpy: a search expands thousands of
+        states per D and meets few distinct D. The map's outer ring is marked invalid, so a
+        flat neighbour index never wraps."""
+        table = self._placements.get(a)
+        if table is not None:
+            return table
+        disp = self.arrangements[a]
+        L, cfg, nx, ny = self.L, self.cfg, self.nx, self.ny
+        values, near = [], []
+        ring = np.ones((3, 3), dtype=bool)
+        for b in range(L.bins):
+            bits = np.zeros((nx, ny), dtype=np.int64)
+            mean = L.base_mean[b].copy()
+            contact = np.zeros((nx, ny), dtype=bool)
+            bad = L.invalid[b] | ~self._interior
+            for k, (o, (dx, dy)) in enumerate(zip(L.objects, disp, strict=True)):
+                dst, src = _shifted((nx, ny), dx, dy)
+                hit = np.zeros((nx, ny), dtype=bool)
+                hit[dst] = o.hit[b][src]
+                over = np.zeros((nx, ny), dtype=bool)
+                over[dst] = o.over_max[b][src]
+                bad |= hit & over
+                contact |= hit
+                mean[dst] += np.where(o.hit[b][src], o.mean[b][src], 0.0)
+                if k < 63:  # an int64 mask; past 63 objects every cell is a candidate
+                    beside = ndimage.binary_dilation(hit, structure=ring) & ~hit
+                    bits |= beside.astype(np.int64) << k
+            p = cfg.w_mean * np.maximum(0.0, mean) + cfg.w_contact * contact + L.proximity[b]
+            values.append(np.where(bad, math.inf, p).ravel().tolist())
+            near.append(bits.ravel().tolist() if self.n_obj < 63 else [-1] * (nx * ny))
+        table = (tuple(values), tuple(near))
+        self._placements[a] = table
+        return table
 
     # -- search ---------------------------------------------------------------------------
     def run(self, planner: str) -> PlanResult:
@@ -150,14 +208,15 @@ class _Search:
                 0,
                 message="fixed obstacles enclose the target at every yaw",
             )
-        start = (si, sj, sb, disp0)
+        start = self.state(si, sj, sb, disp0)
         g = {start: 0.0}
         parent: dict = {start: None}
         meta = {start: pushes0}
-        H = self.L.heuristic
+        H, goal, ny = self.h, self.goal, self.ny
+        inf = math.inf
         # Ties in f go to the deeper node (larger g): same optimum, far fewer expansions
         # on the plateaus a grid with many equal-cost paths has.
-        heap = [(H[si, sj], -0.0, 0, start)]
+        heap = [(H[si * ny + sj], -0.0, 0, start)]
         tie = 0
         expansions = 0
         closed = set()
@@ -165,11 +224,11 @@ class _Search:
         while heap:
             _, neg_g, _, s = heapq.heappop(heap)
             gs = -neg_g
-            if s in closed or gs > g.get(s, math.inf) + 1e-12:
+            if s in closed or gs > g[s] + 1e-12:
                 continue
             closed.add(s)
-            i, j, b, _disp = s
-            if self.L.goal[b][i, j]:
+            i, j, b, _ = s
+            if goal[b][i * ny + j]:
                 return self._found(planner, s, parent, expansions)
             expansions += 1
             if expansions >= budget.expansions or (
@@ -183,12 +242,15 @@ class _Search:
                 )
             for s2, step_cost, action, pushes in self.successors(s, meta[s]):
                 g2 = gs + step_cost
-                if g2 < g.get(s2, math.inf) - 1e-12 and H[s2[0], s2[1]] < math.inf:
+                if g2 < g.get(s2, inf) - 1e-12:
+                    h2 = H[s2[0] * ny + s2[1]]
+                    if h2 == inf:
+                        continue
                     g[s2] = g2
                     parent[s2] = (s, action, step_cost)
                     meta[s2] = pushes
                     tie += 1
-                    heapq.heappush(heap, (g2 + H[s2[0], s2[1]], -g2, tie, s2))
+                    heapq.heappush(heap, (g2 + h2, -g2, tie, s2))
         return self._result(
             planner,
             PlanStatus.NO_PATH,
@@ -197,31 +259,36 @@ class _Search:
         )
 
     def successors(self, s, pushes):
-        i, j, b, disp = s
+        i, j, b, a = s
         cfg = self.cfg
-        for di, dj, d in NEIGHBOURS:
-            p = self.penalty(i + di, j + dj, b, disp)
-            if p is not None:
-                c = cfg.lambda_m * d
-                yield (i + di, j + dj, b, disp), c + p, ("move", c, p), pushes
+        table, near = self.placements(a)
+        here = table[b]
+        at = i * self.ny + j
+        inf = math.inf
+        for off, di, dj, c in self._offsets:
+            p = here[at + off]
+            if p != inf:
+                yield (i + di, j + dj, b, a), c + p, ("move", c, p), pushes
         bins = cfg.yaw_bins
         if bins > 1:
             for sign in (1, -1):
                 for k in range(1, min(cfg.max_rotate_bins, bins // 2) + 1):
                     b2 = (b + sign * k) % bins
-                    p = self.penalty(i, j, b2, disp)
-                    if p is None:
+                    p = table[b2][at]
+                    if p == inf:
                         break  # the turn sweeps through this yaw: larger turns are blocked too
-                    yield (i, j, b2, disp), cfg.lambda_r + p, ("rotate", cfg.lambda_r, p), pushes
-        if self.opts.allow_push and sum(pushes) < cfg.max_pushes:
-            yield from self.pushes(s, pushes)
+                    yield (i, j, b2, a), cfg.lambda_r + p, ("rotate", cfg.lambda_r, p), pushes
+        beside = near[b][at]
+        if beside and self.opts.allow_push and sum(pushes) < cfg.max_pushes:
+            yield from self.pushes(s, pushes, beside)
 
-    def pushes(self, s, pushes):
-        i, j, b, disp = s
+    def pushes(self, s, pushes, beside: int):
+        i, j, b, a = s
+        disp = self.arrangements[a]
         cfg, L = self.cfg, self.L
         nx, ny = L.shape
         for k, o in enumerate(L.objects):
-            if pushes[k] >= cfg.max_pushes_per_object:
+            if not (beside >> k) & 1 or pushes[k] >= cfg.max_pushes_per_object:
                 continue
             dx, dy = disp[k]
             hit = self.obj[k][0][b]
@@ -259,7 +326,7 @@ class _Search:
                 c = cfg.lambda_p + cfg.lambda_s * float(o.values[c_idx]) + travel
                 pushes2 = (*pushes[:k], pushes[k] + 1, *pushes[k + 1 :])
                 action = ("push", c, p, o.name, c_idx, (ux, uy), (sx, sy), cos_phi, (dx, dy))
-                yield (i2, j2, b, disp2), c + p, action, pushes2
+                yield self.state(i2, j2, b, disp2), c + p, action, pushes2
 
     def _contact(self, k: int, ri: int, rj: int, di: int, dj: int):
         """(boundary index, cos φ) of the push contact for a tool at (ri, rj) in the object's
@@ -369,6 +436,19 @@ class _Search:
             expansions,
             time.perf_counter() - self.t0,
         )
+
+
+def _shifted(shape: tuple[int, int], dx: int, dy: int) -> tuple[tuple[slice, slice], ...]:
+    """(destination, source) slices that move an (nx, ny) layer by (dx, dy) cells."""
+    nx, ny = shape
+
+    def axis(n: int, d: int) -> tuple[slice, slice]:
+        if d >= 0:
+            return slice(min(d, n), n), slice(0, max(n - d, 0))
+        return slice(0, max(n + d, 0)), slice(min(-d, n), n)
+
+    (xd, xs), (yd, ys) = axis(nx, dx), axis(ny, dy)
+    return (xd, yd), (xs, ys)
 
 
 def _segment(a: tuple[int, int], b: tuple[int, int]) -> list[tuple[int, int]]:
