@@ -258,3 +258,18 @@ def test_tall_objects_also_block_the_wrist():
     tall = make_maps(N, narrow, "target", height_cells=20)
     assert solve(short, ToolPose(0.08, 0.40, 0.0)).status is PlanStatus.FOUND
     assert solve(tall, ToolPose(0.08, 0.40, 0.0)).status is PlanStatus.NO_PATH
+
+
+def test_the_hand_passes_over_low_objects_where_only_the_fingers_meet_them():
+    """A 5-cell gap is narrower than the hand's thin side (7) and wider than the fingers (3):
+    between objects lower than the hand (0.035 m above the tool at travel height 0.04 m) the
+    fingers pass it; between objects that reach the hand, nothing does."""
+    gap = {
+        "target": (disc(N, 52, 40, 3), -1),
+        "left": (rect(N, 25, 33, 0, 38), 9),
+        "right": (rect(N, 25, 33, 43, 80), 9),
+    }
+    low = make_maps(N, gap, "target", height_cells=4)  # top 0.05 m
+    high = make_maps(N, gap, "target", height_cells=8)  # top 0.09 m
+    assert solve(low, ToolPose(0.08, 0.40, 0.0)).status is PlanStatus.FOUND
+    assert solve(high, ToolPose(0.08, 0.40, 0.0)).status is PlanStatus.NO_PATH

@@ -1,7 +1,8 @@
 """Precomputed search layers: validity, placement penalty P(s) and goal, per yaw bin.
 
 The gripper's footprint is correlated once per yaw bin with each map layer, so evaluating a
-state costs a few array look-ups. Low-cost objects can be displaced by pushes; their layers
+state costs a few array look-ups. Objects whose top stays below the hand at travel height
+meet only the fingers. Low-cost objects can be displaced by pushes; their layers
 are kept per object and looked up at (cell - displacement), which is exact because moving an
 object translates its contribution (paper Sec. IV-B-2: the state carries D).
 """
@@ -85,8 +86,12 @@ def build_layers(
     bins = config.yaw_bins
     target = maps.footprints[maps.target]
     fixed = np.zeros((nx, ny), dtype=bool)
+    fixed_low = np.zeros((nx, ny), dtype=bool)  # below the hand: only the fingers meet them
+    low = _low_objects(maps, travel_height_m, gripper.hand_above_tool_m)
     for n in fixed_obstacles:
         fixed |= maps.footprints[n]
+        if n in low:
+            fixed_low |= maps.footprints[n]
     tall = _tall_objects(maps, travel_height_m, gripper.wrist_above_tool_m)
     fixed_tall = np.zeros((nx, ny), dtype=bool)
     # The forearm may not meet a tall target either: only the gripper is meant to touch it.
@@ -107,20 +112,24 @@ def build_layers(
         movable |= maps.footprints[n]
     # Cells of neither kind (empty, the target) are priced where they are.
     static_values = np.where(movable | fixed, 0.0, values)
-    over_max_static = (values > config.max_cell_cost) & ~movable
+    over_max_static = (values > config.max_cell_cost) & ~movable & ~fixed_low
     dist_fixed = ndimage.distance_transform_edt(~fixed) * cell if fixed.any() else None
 
-    target_tall = maps.top_m(maps.target) > travel_height_m + gripper.hand_above_tool_m
+    target_tall = maps.target not in low
     invalid, base_mean, proximity, goal, kcount = [], [], [], [], []
-    kernels = []
+    kernels, finger_kernels = [], []
     for b in range(bins):
         k = gripper.kernel(yaw_of_bin(b, bins), cell)
         kf = gripper.kernel(yaw_of_bin(b, bins), cell, fingers=True)
         kernels.append(k)
+        finger_kernels.append(kf)
         n_k = int(k.sum())
         kcount.append(n_k)
         off_map = _corr(np.zeros((nx, ny)), k, outside=1.0) > 0.5
-        invalid.append(off_map | wrist_blocked | (_corr(fixed | over_max_static, k) > 0.5))
+        blocked = (_corr((fixed & ~fixed_low) | over_max_static, k) > 0.5) | (
+            _corr(fixed_low, kf) > 0.5
+        )
+        invalid.append(off_map | wrist_blocked | blocked)
         base_mean.append(_corr(static_values, k) / n_k)
         if dist_fixed is not None and config.proximity_m > 0:
             nearest = ndimage.grey_erosion(dist_fixed, footprint=k, mode="nearest")
@@ -138,8 +147,14 @@ def build_layers(
     for name in pushable:
         fp = maps.footprints[name]
         vals = np.where(fp, values, 0.0)
-        mean = tuple(_corr(vals, k) / n for k, n in zip(kernels, kcount, strict=True))
-        hit = tuple(_corr(fp, k) > 0.5 for k in kernels)
+        # The hand passes over a low object: only the fingers touch (and push) it, and they
+        # may brush it by the same share of their cells as the whole gripper may.
+        touching = finger_kernels if name in low else kernels
+        brush = config.max_brush_cells * (
+            finger_kernels[0].sum() / kernels[0].sum() if name in low else 1.0
+        )
+        mean = tuple(_corr(vals, k) / n for k, n in zip(touching, kcount, strict=True))
+        hit = tuple(_corr(fp, k) > 0.5 for k in touching)
         if name in tall:
             wrist_hit = wrist_overlap(fp)
             hit = tuple(h | wrist_hit for h in hit)
@@ -147,8 +162,8 @@ def build_layers(
         # would push it in ways the search does not model; displacing it is Push's job.
         over = tuple(
             (_corr(fp & (values > config.max_cell_cost), k) > 0.5)
-            | (_corr(fp, k) > config.max_brush_cells + 0.5)
-            for k in kernels
+            | (_corr(fp, k) > brush + 0.5)
+            for k in touching
         )
         blocked = _blocked_shifts(fp, high_or_target)
         edge = boundary_cells(fp)
@@ -227,6 +242,13 @@ def _tall_objects(maps: CostMaps, travel_height_m: float, wrist_above_m: float) 
     """Objects whose top reaches the wrist when the tool is at travel height."""
     reach = travel_height_m + wrist_above_m
     return {n for n in maps.names if maps.top_m(n) > reach}
+
+
+def _low_objects(maps: CostMaps, travel_height_m: float, hand_above_m: float) -> set[str]:
+    """Objects whose top stays below the hand when the tool is at travel height: the hand
+    passes over them, and only the fingers can touch or push them."""
+    reach = travel_height_m + hand_above_m
+    return {n for n in maps.names if maps.top_m(n) <= reach}
 
 
 def _blocked_shifts(fp: np.ndarray, forbidden: np.ndarray) -> np.ndarray:
