@@ -15,7 +15,7 @@ from impact.errors import EXIT_BAD_INPUT, EXIT_FAILED, EXIT_OK, InputError, one_
 from impact.eval.bench_commands import register as register_bench
 from impact.semantics.commands import register as register_semantics
 
-DEFAULT_DEMO_SCENE = "pitcher_mug"
+DEFAULT_DEMO_SCENE = "walled_cup"
 
 app = typer.Typer(
     add_completion=False,

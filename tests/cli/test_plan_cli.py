@@ -35,7 +35,7 @@ def test_plan_json_is_one_trial_result(impact):
 
 
 def test_plan_without_a_plan_exits_1(impact):
-    result = impact("plan", "pitcher_mug", "--method", "cf_astar", "--json")
+    result = impact("plan", "walled_soup", "--method", "cf_astar", "--json")
     assert result.returncode == 1
     assert json.loads(result.stdout)["ended"] == "no_plan"
 

@@ -169,6 +169,33 @@ def test_soft_wall_blocks_collision_free_but_impact_pushes_through():
     assert not pushed_into(maps, result, "u")
 
 
+def test_with_no_push_left_the_arrangement_is_its_own_cost_to_go():
+    """h relaxes the pushable objects away; once no push is left they cannot move, so the
+    arrangement's own cost-to-go is used: infinite where the soft box plugs the only way
+    in, never below h, and the plan still pushes the box (one push, within max_pushes)."""
+    u = rect(N, 34, 58, 22, 28) | rect(N, 34, 58, 52, 58) | rect(N, 52, 58, 22, 58)
+    walls = {
+        "target": (disc(N, 44, 40, 3), -1),
+        "u": (u, 8),
+        "soft": (rect(N, 22, 34, 20, 60), 1),
+    }
+    maps = make_maps(N, walls, "target")
+    problem = PlanProblem(maps, ToolPose(0.08, 0.40, 0.0))
+    layers = build_layers(maps, maps.M_prime, ("soft",), ("u",), problem.gripper, problem.config)
+    search = _Search(layers, problem, IMPACT, 0.0)
+    start = search.state(*maps.grid.cell_of_xy(0.08, 0.40), 0, ((0, 0),))
+    at = start[0] * search.ny + start[1]
+    final = search.final_cost_to_go(start[3])
+    assert math.isfinite(search.h[at]) and math.isinf(final[at])
+    finite = [(f, h) for f, h in zip(final, search.h, strict=True) if math.isfinite(f)]
+    assert finite and all(f >= h - 1e-9 for f, h in finite)
+    for max_pushes in (1, 2):
+        result = solve(maps, ToolPose(0.08, 0.40, 0.0), config=AStarConfig(max_pushes=max_pushes))
+        assert result.status is PlanStatus.FOUND
+    no_push = solve(maps, ToolPose(0.08, 0.40, 0.0), config=AStarConfig(max_pushes=0))
+    assert no_push.status is PlanStatus.NO_PATH
+
+
 def test_invalid_start_is_reported():
     maps = make_maps(N, GAP, "target")
     result = solve(maps, ToolPose(0.29, 0.10, 0.0))  # inside "left"

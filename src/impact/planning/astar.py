@@ -20,7 +20,7 @@ from scipy import ndimage
 
 from impact.costmap.push import SWEEP_STEP_CELLS
 from impact.planning.gripper import yaw_of_bin
-from impact.planning.layers import SearchLayers, build_layers
+from impact.planning.layers import SearchLayers, build_layers, relaxed_cost_to_go
 from impact.planning.types import (
     CostTerms,
     MapKind,
@@ -104,6 +104,7 @@ class _Search:
         self._contacts: dict = {}
         self._sweeps: dict = {}
         self._placements: dict = {}
+        self._final_h: dict[int, list[float]] = {}
         ii, jj = np.indices(layers.shape)
         self._interior = (ii > 0) & (ii < self.nx - 1) & (jj > 0) & (jj < self.ny - 1)
         lam = problem.config.lambda_m
@@ -184,6 +185,32 @@ class _Search:
         self._placements[a] = table
         return table
 
+    def _is_final(self, pushes: tuple) -> bool:
+        return self.opts.allow_push and sum(pushes) >= self.cfg.max_pushes
+
+    def _h_for(self, s, pushes) -> float:
+        """h of a new state: the arrangement's own cost-to-go once it is known and final."""
+        at = s[0] * self.ny + s[1]
+        if self._is_final(pushes):
+            final = self._final_h.get(s[3])
+            if final is not None:
+                return final[at]
+        return self.h[at]
+
+    def final_cost_to_go(self, a: int) -> list[float]:
+        """Admissible cost-to-go in arrangement `a` when no push is left, flat: λ_m x the grid
+        distance to a goal through cells where the gripper fits at some yaw with every object
+        where D puts it (h relaxes the pushable objects away; here they cannot move). A
+        search past its pushes meets few arrangements, and an enclosed one costs nothing."""
+        final = self._final_h.get(a)
+        if final is None:
+            table, _ = self.placements(a)
+            shape = self.L.shape
+            invalid = [np.isinf(np.asarray(t)).reshape(shape) for t in table]
+            h = relaxed_cost_to_go(invalid, list(self.L.goal), self.cfg.lambda_m)
+            final = self._final_h[a] = h.ravel().tolist()
+        return final
+
     # -- search ---------------------------------------------------------------------------
     def run(self, planner: str) -> PlanResult:
         P, cfg, grid = self.problem, self.cfg, self.grid
@@ -222,10 +249,21 @@ class _Search:
         closed = set()
         budget = P.budget
         while heap:
-            _, neg_g, _, s = heapq.heappop(heap)
+            f, neg_g, _, s = heapq.heappop(heap)
             gs = -neg_g
             if s in closed or gs > g[s] + 1e-12:
                 continue
+            if self._is_final(meta[s]):
+                # No push is left: the objects stay where they are, and the cost-to-go of
+                # this arrangement alone may be larger than h (or infinite). Re-queue with it.
+                h_final = self.final_cost_to_go(s[3])[s[0] * ny + s[1]]
+                if h_final == inf:
+                    closed.add(s)
+                    continue
+                if gs + h_final > f + 1e-9:
+                    tie += 1
+                    heapq.heappush(heap, (gs + h_final, neg_g, tie, s))
+                    continue
             closed.add(s)
             i, j, b, _ = s
             if goal[b][i * ny + j]:
@@ -243,7 +281,7 @@ class _Search:
             for s2, step_cost, action, pushes in self.successors(s, meta[s]):
                 g2 = gs + step_cost
                 if g2 < g.get(s2, inf) - 1e-12:
-                    h2 = H[s2[0] * ny + s2[1]]
+                    h2 = self._h_for(s2, pushes)
                     if h2 == inf:
                         continue
                     g[s2] = g2

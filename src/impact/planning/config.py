@@ -19,7 +19,7 @@ class AStarConfig(BaseModel):
     push_max_m: float = Field(default=0.25, gt=0)  # D: displacement of an ideal push (25 cells)
     push_gamma: float = Field(default=1.3, gt=0)  # γ: d = D cos(φ)^γ
     push_max_angle_deg: float = Field(default=60.0, gt=0, lt=90)  # steeper pushes are refused
-    max_pushes: int = Field(default=3, ge=0)  # pushes per plan (bounds the D in the state)
+    max_pushes: int = Field(default=2, ge=0)  # pushes per plan (bounds the D in the state)
     max_pushes_per_object: int = Field(default=2, ge=0)
     w_mean: float = Field(default=0.3, ge=0)  # P(s): weight of the mean cost under the gripper
     w_contact: float = Field(default=3.0, ge=0)  # P(s): gripper overlaps a low-cost object

@@ -140,7 +140,7 @@ def build_layers(
         # tall enough to meet it at travel height, else the fingers (paper Sec. V-D).
         goal.append(_corr(target, k if target_tall else kf) > 0.5)
 
-    heuristic = _relaxed_cost_to_go(invalid, goal, config.lambda_m)
+    heuristic = relaxed_cost_to_go(invalid, goal, config.lambda_m)
 
     high_or_target = fixed | target
     objects = []
@@ -161,8 +161,7 @@ def build_layers(
         # A placement may brush a pushable object, not stand in it: moving through an object
         # would push it in ways the search does not model; displacing it is Push's job.
         over = tuple(
-            (_corr(fp & (values > config.max_cell_cost), k) > 0.5)
-            | (_corr(fp, k) > brush + 0.5)
+            (_corr(fp & (values > config.max_cell_cost), k) > 0.5) | (_corr(fp, k) > brush + 0.5)
             for k in touching
         )
         blocked = _blocked_shifts(fp, high_or_target)
@@ -189,7 +188,7 @@ def build_layers(
     )
 
 
-def _relaxed_cost_to_go(
+def relaxed_cost_to_go(
     invalid: list[np.ndarray], goal: list[np.ndarray], per_cell: float
 ) -> np.ndarray:
     """h: per_cell x the 8-connected grid distance to the nearest goal cell, through cells
