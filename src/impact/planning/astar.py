@@ -98,6 +98,7 @@ class _Search:
                 [a.ravel().tolist() for a in o.hit],
                 [a.ravel().tolist() for a in o.mean],
                 [a.ravel().tolist() for a in o.over_max],
+                [a.ravel().tolist() for a in o.count],
             )
             for o in layers.objects
         ]
@@ -135,7 +136,7 @@ class _Search:
             return None
         mean = self.base[b][at]
         contact = False
-        for (hit, omean, over), (dx, dy) in zip(self.obj, disp, strict=True):
+        for (hit, omean, over, _), (dx, dy) in zip(self.obj, disp, strict=True):
             oi, oj = i - dx, j - dy
             if 0 <= oi < nx and 0 <= oj < ny:
                 o_at = oi * ny + oj
@@ -329,13 +330,19 @@ class _Search:
             if not (beside >> k) & 1 or pushes[k] >= cfg.max_pushes_per_object:
                 continue
             dx, dy = disp[k]
-            hit = self.obj[k][0][b]
+            hit, count = self.obj[k][0][b], self.obj[k][3][b]
             oi, oj = i - dx, j - dy
             if 0 <= oi < nx and 0 <= oj < ny and hit[oi * ny + oj]:
                 continue  # a push starts at first contact, not from inside the object
             for di, dj, norm in NEIGHBOURS:
                 ci, cj = i + di - dx, j + dj - dy  # the next cell, in the object's frame
                 if not (0 <= ci < nx and 0 <= cj < ny and hit[ci * ny + cj]):
+                    continue
+                # A push drives the gripper into the object: the next cell of travel covers
+                # more of it. Sliding along its side keeps the overlap (a graze, not a push).
+                fi, fj = ci + di, cj + dj
+                ahead = count[fi * ny + fj] if 0 <= fi < nx and 0 <= fj < ny else 0
+                if ahead - count[ci * ny + cj] < cfg.push_min_face_cells:
                     continue
                 ux, uy = di / norm, dj / norm
                 contact = self._contact(k, i - dx, j - dy, di, dj)

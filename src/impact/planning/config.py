@@ -21,6 +21,8 @@ class AStarConfig(BaseModel):
     push_max_angle_deg: float = Field(default=60.0, gt=0, lt=90)  # steeper pushes are refused
     max_pushes: int = Field(default=2, ge=0)  # pushes per plan (bounds the D in the state)
     max_pushes_per_object: int = Field(default=2, ge=0)
+    # a push must cover this many more of the object's cells per cell of travel (not a graze)
+    push_min_face_cells: int = Field(default=2, ge=0)
     w_mean: float = Field(default=0.3, ge=0)  # P(s): weight of the mean cost under the gripper
     w_contact: float = Field(default=3.0, ge=0)  # P(s): gripper overlaps a low-cost object
     w_proximity: float = Field(default=2.0, ge=0)  # P(s): closeness to high-cost objects

@@ -25,7 +25,7 @@ from impact.planning.gripper import GripperFootprint, yaw_of_bin
 class ObjectLayer:
     """One pushable (low-cost) object's contribution, at zero displacement.
 
-    mean[b], hit[b], over_max[b]: (nx, ny) per yaw bin; over_max marks placements that are
+    mean[b], hit[b], count[b], over_max[b]: (nx, ny) per yaw bin; over_max marks placements that are
     invalid because they overlap more than `max_brush_cells` of the object or a cell of M'
     above `max_cell_cost`. blocked: (2nx-1, 2ny-1) bool over
     displacements (dx + nx - 1, dy + ny - 1): the object would touch a high-cost object or the
@@ -36,6 +36,7 @@ class ObjectLayer:
     footprint: np.ndarray
     mean: tuple[np.ndarray, ...]
     hit: tuple[np.ndarray, ...]
+    count: tuple[np.ndarray, ...]  # per bin: the object's cells under the gripper
     over_max: tuple[np.ndarray, ...]
     blocked: np.ndarray
     boundary: np.ndarray
@@ -154,7 +155,8 @@ def build_layers(
             finger_kernels[0].sum() / kernels[0].sum() if name in low else 1.0
         )
         mean = tuple(_corr(vals, k) / n for k, n in zip(touching, kcount, strict=True))
-        hit = tuple(_corr(fp, k) > 0.5 for k in touching)
+        count = tuple(np.rint(_corr(fp, k)).astype(int) for k in touching)
+        hit = tuple(c > 0 for c in count)
         if name in tall:
             wrist_hit = wrist_overlap(fp)
             hit = tuple(h | wrist_hit for h in hit)
@@ -172,7 +174,16 @@ def build_layers(
             normals = reverse_normals(fp, maps.config.normal_smoothing_cells)[edge]
         objects.append(
             ObjectLayer(
-                name, fp, mean, hit, over, blocked, cells, np.nan_to_num(normals), values[edge]
+                name,
+                fp,
+                mean,
+                hit,
+                count,
+                over,
+                blocked,
+                cells,
+                np.nan_to_num(normals),
+                values[edge],
             )
         )
     return SearchLayers(
