@@ -162,3 +162,20 @@ def test_same_seed_same_world():
         assert first == w2.object_poses()
     with World.create(spec, seed=4) as w3:
         assert w3.object_poses() != first
+
+
+def test_rollouts_join_in_time():
+    """Two executions in one world join into one log: contacts and tool path stacked, the
+    later pose times shifted by the earlier's duration, the later's ending kept."""
+    spec = scene(ONE_BOX)
+    with World.create(spec, seed=0, config=NO_JITTER) as world:
+        a = world.execute([Waypoint(0.30, 0.0, 0.20, 0.0)])
+        b = world.execute([Waypoint(0.32, 0.05, 0.20, 0.0)])
+    both = a.then(b)
+    assert both.contact.shape[0] == a.contact.shape[0] + b.contact.shape[0]
+    assert both.tool_path.shape[0] == both.contact.shape[0]
+    assert both.duration_s == pytest.approx(a.duration_s + b.duration_s)
+    assert np.all(np.diff(both.pose_times_s) > 0)
+    assert both.pose_times_s[-1] == pytest.approx(both.duration_s)
+    assert both.end is b.end and both.final_pose("box") == b.final_pose("box")
+    assert both.initial_pose("box") == a.initial_pose("box")

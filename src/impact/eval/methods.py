@@ -29,6 +29,7 @@ class Method:
     costs: CostSource
     make_planner: Callable[[], Planner]
     description: str
+    replan: bool = False  # closed loop: re-observe and re-plan after every push
 
 
 def _astar(name: str, **kw) -> Callable[[], Planner]:
@@ -46,6 +47,13 @@ METHODS: dict[str, Method] = {
     m.id: m
     for m in (
         Method("impact", CostSource.PROVIDER, _astar("impact"), "contact-aware A* on M'"),
+        Method(
+            "impact_replan",
+            CostSource.PROVIDER,
+            _astar("impact_replan"),
+            "IMPACT in closed loop: after each push, observe again and re-plan (not in the paper)",
+            replan=True,
+        ),
         Method(
             "astar_nodir",
             CostSource.PROVIDER,
@@ -107,7 +115,7 @@ GROUPS: dict[str, tuple[str, ...]] = {
     ),
     "ablation": ("rrt_samecost", "rrtstar_samecost", "impact_samecost"),
 }
-GROUPS["all"] = (*GROUPS["paper"], *GROUPS["ablation"])
+GROUPS["all"] = (*GROUPS["paper"], *GROUPS["ablation"], "impact_replan")
 
 
 def check_registry() -> None:

@@ -15,9 +15,10 @@ from impact.eval.methods import METHODS, CostSource
 from impact.eval.metrics import no_motion_metrics, trial_metrics
 from impact.eval.pipeline import perceive
 from impact.eval.result import TrialEnd, TrialRequest, TrialResult, error_result
-from impact.planning.types import PlanProblem, ToolPose
+from impact.planning.types import PlanProblem, Push, ToolPose
+from impact.planning.waypoints import plan_waypoints
 from impact.scene.loader import load_scene
-from impact.sim.rollout import ExecutionEnd
+from impact.sim.rollout import ExecutionEnd, Rollout
 from impact.sim.world import Waypoint, World
 
 log = logging.getLogger(__name__)
@@ -46,6 +47,92 @@ def run_trial(request: TrialRequest) -> TrialResult:
         return error_result(request, f"{type(exc).__name__}: {exc}")
 
 
+RELEASE_M = 0.02  # after a push, the tool backs off this far before the scene is observed
+
+
+class _ClosedLoop:
+    """Execute a plan; with `replan`, stop after each push, back off, observe the scene
+    again and re-plan from there (at most `max_pushes` times), so the rest of the path
+    starts from where the pushed object really went; when no plan reaches the target from
+    there, the robot stops. Without `replan`, the whole plan runs open loop, as in the
+    paper."""
+
+    def __init__(self, world, spec, planner, costs, push_rng, plan_rng, replan: bool):
+        self.world, self.spec, self.planner, self.costs = world, spec, planner, costs
+        self.push_rng, self.plan_rng, self.replan = push_rng, plan_rng, replan
+        self.times: dict[str, float] = {"execute": 0.0}
+        self.warnings: list[str] = []
+        self.primitives: list = []
+        self.replanning_time_s = 0.0
+
+    def run(self, problem: PlanProblem, plan) -> Rollout:
+        rollout = None
+        waypoints, primitives = _world(plan.waypoints), list(plan.primitives)
+        for _ in range(problem.config.max_pushes if self.replan else 0):
+            k = _first_push(plan.primitives)
+            if k is None:
+                break
+            head = plan_waypoints(
+                problem, plan.waypoints[1].yaw, plan.primitives[: k + 1], 0.0, to_target=False
+            )
+            if tuple(head) != plan.waypoints[: len(head)]:
+                self.warnings.append("the plan's waypoints do not split at its push; ran it whole")
+                break
+            ux, uy = plan.primitives[k].direction
+            end = head[-1]
+            release = Waypoint(end.x - RELEASE_M * ux, end.y - RELEASE_M * uy, end.z, end.yaw)
+            part = self._execute([*_world(head), release])
+            rollout = part if rollout is None else rollout.then(part)
+            self.primitives += plan.primitives[: k + 1]
+            if part.end is not ExecutionEnd.COMPLETED:
+                return rollout  # touched the target, or stopped: nothing left to re-plan
+            replanned = self._replan(problem)
+            if replanned is None:
+                # The rest of the old plan assumed the object went where the model said; it
+                # did not, and no plan reaches the target from here: stop rather than shove.
+                return rollout
+            problem, plan = replanned
+            waypoints, primitives = _world(plan.waypoints), list(plan.primitives)
+        part = self._execute(waypoints)
+        self.primitives += primitives
+        return part if rollout is None else rollout.then(part)
+
+    def _execute(self, waypoints) -> Rollout:
+        t0 = time.perf_counter()
+        out = self.world.execute(waypoints, stop_at=self.spec.target)
+        self.times["execute"] += time.perf_counter() - t0
+        return out
+
+    def _replan(self, problem: PlanProblem):
+        """(problem, plan) from the tool's pose after a push, or None when there is none."""
+        t0 = time.perf_counter()
+        seen = perceive(self.spec, self.world.observe(), self.costs, self.push_rng)
+        self.times["replan_perception"] = self.times.get("replan_perception", 0.0) + (
+            time.perf_counter() - t0
+        )
+        pos, yaw = self.world.tool_pose()
+        travel = problem.motion.travel_height_m
+        motion = problem.motion.model_copy(update={"approach_height_m": travel})
+        again = PlanProblem(
+            seen.maps, ToolPose(float(pos[0]), float(pos[1]), yaw), problem.gripper,
+            problem.config, motion, problem.budget,
+        )  # fmt: skip
+        plan = self.planner.plan(again, self.plan_rng)
+        self.replanning_time_s += plan.planning_time_s
+        if not plan.found:
+            self.warnings.append(f"re-plan after a push: {plan.status.value}; stopped there")
+            return None
+        return again, plan
+
+
+def _first_push(primitives) -> int | None:
+    return next((k for k, p in enumerate(primitives) if isinstance(p, Push)), None)
+
+
+def _world(waypoints) -> list[Waypoint]:
+    return [Waypoint(w.x, w.y, w.z, w.yaw) for w in waypoints]
+
+
 def _run(request: TrialRequest) -> TrialResult:
     times: dict[str, float] = {}
     clock = time.perf_counter()
@@ -70,7 +157,9 @@ def _run(request: TrialRequest) -> TrialResult:
         clock = time.perf_counter()
         warnings += list(seen.voxels.warnings)
         start = ToolPose(spec.start[0], spec.start[1], math.radians(spec.start[2]))
-        plan = method.make_planner().plan(PlanProblem(seen.maps, start), plan_rng)
+        planner = method.make_planner()
+        problem = PlanProblem(seen.maps, start)
+        plan = planner.plan(problem, plan_rng)
         lap("plan")
         common = dict(
             scene=spec.name,
@@ -78,22 +167,31 @@ def _run(request: TrialRequest) -> TrialResult:
             seed=request.seed,
             costs=provider,
             status=plan.status.value,
-            planning_time_s=plan.planning_time_s,
             plan_cost=plan.cost.total if plan.found else 0.0,
-            primitives=[dataclasses.asdict(p) for p in plan.primitives],
             object_costs=costs,
-            warnings=warnings,
         )
         if not plan.found:
             m = no_motion_metrics(spec)
             return TrialResult(
-                **common, ended=TrialEnd.NO_PLAN, displacement=m.displacement, stage_times_s=times
+                **common,
+                ended=TrialEnd.NO_PLAN,
+                planning_time_s=plan.planning_time_s,
+                displacement=m.displacement,
+                stage_times_s=times,
+                warnings=warnings,
             )
-        waypoints = [Waypoint(w.x, w.y, w.z, w.yaw) for w in plan.waypoints]
-        rollout = world.execute(waypoints, stop_at=spec.target)
-        lap("execute")
+        loop = _ClosedLoop(world, spec, planner, costs, push_rng, plan_rng, method.replan)
+        rollout = loop.run(problem, plan)
+        times.update(loop.times)
+        clock = time.perf_counter()
+        warnings += loop.warnings
         m = trial_metrics(rollout, spec, world.gripper_distance(spec.target))
         lap("metrics")
+        common |= dict(
+            planning_time_s=plan.planning_time_s + loop.replanning_time_s,
+            primitives=[dataclasses.asdict(p) for p in loop.primitives],
+            warnings=warnings,
+        )
     ended = TrialEnd.REACHED if m.reach_target else _ENDS.get(rollout.end, TrialEnd.MISSED)
     return TrialResult(
         **common,

@@ -31,8 +31,10 @@ def plan_waypoints(
     first_yaw: float,
     primitives: Sequence[Primitive],
     goal_yaw: float,
+    to_target: bool = True,
 ) -> tuple[ToolWaypoint, ...]:
-    """Down from the start pose to travel height, along the primitives, down to touch."""
+    """Down from the start pose to travel height, along the primitives, down to touch (or,
+    without `to_target`, stopping where the primitives end)."""
     m = problem.motion
     z = m.travel_height_m
     yaw = near_yaw(first_yaw, problem.start.yaw)
@@ -45,6 +47,8 @@ def plan_waypoints(
         elif isinstance(prim, Move | Push):
             x, y = prim.end
             out.append(ToolWaypoint(x, y, z, yaw))
+    if not to_target:
+        return tuple(_dedupe(out))
     yaw = near_yaw(goal_yaw, yaw)
     z_touch = touch_height_m(problem)
     out.append(ToolWaypoint(x, y, z_touch, yaw))

@@ -58,6 +58,24 @@ class Rollout:
         per = self.contact.sum(axis=0) * self.time_step_s
         return {n: float(per[j]) for j, n in enumerate(self.object_names)}
 
+    def then(self, later: Rollout) -> Rollout:
+        """This execution followed by a later one in the same world (their logs joined, the
+        later's times shifted; it says how the whole ended)."""
+        if later.object_names != self.object_names or later.time_step_s != self.time_step_s:
+            raise ValueError("rollouts of different worlds cannot be joined")
+        return Rollout(
+            end=later.end,
+            time_step_s=self.time_step_s,
+            object_names=self.object_names,
+            contact=np.vstack([self.contact, later.contact]),
+            tool_path=np.vstack([self.tool_path, later.tool_path]),
+            pose_times_s=np.concatenate(
+                [self.pose_times_s, later.pose_times_s[1:] + self.duration_s]
+            ),
+            poses=(*self.poses, *later.poses[1:]),
+            waypoints_done=self.waypoints_done + later.waypoints_done,
+        )
+
     def initial_pose(self, name: str) -> ObjectPose:
         return self.poses[0][self.object_names.index(name)]
 
