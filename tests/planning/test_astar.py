@@ -300,3 +300,30 @@ def test_the_hand_passes_over_low_objects_where_only_the_fingers_meet_them():
     high = make_maps(N, gap, "target", height_cells=8)  # top 0.09 m
     assert solve(low, ToolPose(0.08, 0.40, 0.0)).status is PlanStatus.FOUND
     assert solve(high, ToolPose(0.08, 0.40, 0.0)).status is PlanStatus.NO_PATH
+
+
+@pytest.mark.parametrize("shift", [(0, 0), (0, 9), (-4, -13), (7, 3)])
+def test_tabulated_placements_equal_the_per_state_penalty(wall_maps, shift):
+    """The search prices moves from a table per arrangement D and pushes with `penalty`:
+    both must give the same P(s), and agree on which placements are invalid."""
+    problem = PlanProblem(wall_maps, WALL_START)
+    layers = build_layers(
+        wall_maps, wall_maps.M_prime, ("box",), ("wall_a", "wall_b"), problem.gripper,
+        problem.config,
+    )  # fmt: skip
+    search = _Search(layers, problem, IMPACT, 0.0)
+    disp = (shift,)
+    table, _ = search.placements(search.state(0, 0, 0, disp)[3])
+    rng = np.random.default_rng(0)
+    nx, ny = layers.shape
+    seen = set()
+    for _ in range(3000):
+        i, j, b = int(rng.integers(1, nx - 1)), int(rng.integers(1, ny - 1)), int(rng.integers(12))
+        p = search.penalty(i, j, b, disp)
+        tabulated = table[b][i * ny + j]
+        seen.add((p is None, p is not None and p > 0))
+        if p is None:
+            assert math.isinf(tabulated)
+        else:
+            assert tabulated == pytest.approx(p, abs=1e-12)
+    assert seen == {(True, False), (False, False), (False, True)}  # invalid, free, priced

@@ -112,11 +112,12 @@ class _ClosedLoop:
         )
         pos, yaw = self.world.tool_pose()
         travel = problem.motion.travel_height_m
-        motion = problem.motion.model_copy(update={"approach_height_m": travel})
-        again = PlanProblem(
-            seen.maps, ToolPose(float(pos[0]), float(pos[1]), yaw), problem.gripper,
-            problem.config, motion, problem.budget,
-        )  # fmt: skip
+        again = dataclasses.replace(
+            problem,
+            maps=seen.maps,
+            start=ToolPose(float(pos[0]), float(pos[1]), yaw),
+            motion=problem.motion.model_copy(update={"approach_height_m": travel}),
+        )
         plan = self.planner.plan(again, self.plan_rng)
         self.replanning_time_s += plan.planning_time_s
         if not plan.found:
