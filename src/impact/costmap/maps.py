@@ -51,6 +51,14 @@ class CostMaps:
         ks = np.nonzero((self.labels == idx).any(axis=(0, 1)))[0]
         return float((ks.max() + 1) * self.grid.cell_m + self.grid.origin[2]) if len(ks) else 0.0
 
+    def footprint_above(self, name: str, z_m: float) -> np.ndarray:
+        """(nx, ny) bool: cells with a voxel of `name` reaching above height z_m [m] (what
+        a part of the arm at that height can meet; the footprint itself is all heights)."""
+        idx = self.label_names.index(name)
+        cell, z0 = self.grid.cell_m, self.grid.origin[2]
+        k0 = max(0, int(np.floor((z_m - z0) / cell + 1e-9)))  # first voxel whose top is above
+        return (self.labels[:, :, k0:] == idx).any(axis=2)
+
     @property
     def low_cost_objects(self) -> tuple[str, ...]:
         return tuple(n for n in self.names if self.is_low_cost(n))

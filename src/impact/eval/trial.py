@@ -73,9 +73,9 @@ class _ClosedLoop:
             if k is None:
                 break
             head = plan_waypoints(
-                problem, plan.waypoints[1].yaw, plan.primitives[: k + 1], 0.0, to_target=False
+                problem, plan.waypoints[1].yaw, plan.primitives, plan.waypoints[-1].yaw, k
             )
-            if tuple(head) != plan.waypoints[: len(head)]:
+            if not _same_waypoints(head, plan.waypoints[: len(head)]):
                 self.warnings.append("the plan's waypoints do not split at its push; ran it whole")
                 break
             ux, uy = plan.primitives[k].direction
@@ -124,6 +124,13 @@ class _ClosedLoop:
             self.warnings.append(f"re-plan after a push: {plan.status.value}; stopped there")
             return None
         return again, plan
+
+
+def _same_waypoints(a, b, tol: float = 1e-6) -> bool:
+    return len(a) == len(b) and all(
+        max(abs(p.x - q.x), abs(p.y - q.y), abs(p.z - q.z), abs(p.yaw - q.yaw)) < tol
+        for p, q in zip(a, b, strict=True)
+    )
 
 
 def _first_push(primitives) -> int | None:

@@ -49,3 +49,8 @@ class MotionConfig(BaseModel):
     approach_height_m: float = Field(default=0.30, gt=0)  # the start pose's height
     min_touch_height_m: float = Field(default=0.015, gt=0)  # lowest the tool goes at the end
     touch_overshoot_m: float = Field(default=0.03, ge=0)  # last move toward the target
+    # The tool yaw minus its bearing from the robot base [rad] that the arm can hold: the
+    # Panda's joint 7 takes the yaw (q7 = bearing + π/4 − yaw within ±2.897 rad), 0.1 rad
+    # kept in reserve. Waypoint yaws (the gripper is symmetric under a half turn) are chosen
+    # inside it so that every turn is the short one the planner checked.
+    yaw_window_rad: tuple[float, float] = (-2.01, 3.58)

@@ -93,21 +93,38 @@ def build_layers(
         fixed |= maps.footprints[n]
         if n in low:
             fixed_low |= maps.footprints[n]
-    tall = _tall_objects(maps, travel_height_m, gripper.wrist_above_tool_m)
-    fixed_tall = np.zeros((nx, ny), dtype=bool)
-    # The forearm may not meet a tall target either: only the gripper is meant to touch it.
-    for n in (*fixed_obstacles, maps.target):
-        if n in tall:
-            fixed_tall |= maps.footprints[n]
     bearing_bin = _bearing_bins(maps)
-    wrist_kernels = [gripper.wrist_kernel(cell, b) for b in WRIST_BEARINGS]
+    # Per arm part: what of each object reaches up to it (the columns of its voxels above
+    # the part's underside, not its whole footprint: a vase's bulb is wider than its neck),
+    # and the part's kernel per bearing.
+    ii, jj = np.indices((nx, ny))
+    cell_xy = maps.grid.cell_centre_xy(ii, jj)
+    reach = np.hypot(cell_xy[..., 0], cell_xy[..., 1])
+    arm = []
+    for part in gripper.arm_parts:
+        where = (reach >= part.reach_m[0]) & (reach < part.reach_m[1])
+        z = travel_height_m + part.above_tool_m
+        above = {n: maps.footprint_above(n, z) for n in maps.names}
+        above = {n: fp for n, fp in above.items() if fp.any()}
+        if where.any() and above:
+            kernels_b = [gripper.arm_kernel(part, cell, b) for b in WRIST_BEARINGS]
+            arm.append((above, (kernels_b, where)))
 
-    def wrist_overlap(layer: np.ndarray) -> np.ndarray:
-        """Where the forearm, trailing toward the base from each cell, meets `layer`."""
-        per_bearing = np.stack([_corr(layer, k) > 0.5 for k in wrist_kernels])
-        return np.take_along_axis(per_bearing, bearing_bin[None], axis=0)[0]
+    def arm_overlap(layer: np.ndarray, part) -> np.ndarray:
+        """Where an arm part, trailing toward the base from each cell, meets `layer`."""
+        part_kernels, where = part
+        per_bearing = np.stack([_corr(layer, k) > 0.5 for k in part_kernels])
+        return np.take_along_axis(per_bearing, bearing_bin[None], axis=0)[0] & where
 
-    wrist_blocked = wrist_overlap(fixed_tall)
+    arm_blocked = np.zeros((nx, ny), dtype=bool)
+    for above, part_kernels in arm:
+        # The arm may not meet a tall target either: only the gripper is meant to touch it.
+        fixed_tall = np.zeros((nx, ny), dtype=bool)
+        for n in (*fixed_obstacles, maps.target):
+            if n in above:
+                fixed_tall |= above[n]
+        if fixed_tall.any():
+            arm_blocked |= arm_overlap(fixed_tall, part_kernels)
     movable = np.zeros((nx, ny), dtype=bool)
     for n in pushable:
         movable |= maps.footprints[n]
@@ -130,7 +147,7 @@ def build_layers(
         blocked = (_corr((fixed & ~fixed_low) | over_max_static, k) > 0.5) | (
             _corr(fixed_low, kf) > 0.5
         )
-        invalid.append(off_map | wrist_blocked | blocked)
+        invalid.append(off_map | arm_blocked | blocked)
         base_mean.append(_corr(static_values, k) / n_k)
         if dist_fixed is not None and config.proximity_m > 0:
             nearest = ndimage.grey_erosion(dist_fixed, footprint=k, mode="nearest")
@@ -157,9 +174,10 @@ def build_layers(
         mean = tuple(_corr(vals, k) / n for k, n in zip(touching, kcount, strict=True))
         count = tuple(np.rint(_corr(fp, k)).astype(int) for k in touching)
         hit = tuple(c > 0 for c in count)
-        if name in tall:
-            wrist_hit = wrist_overlap(fp)
-            hit = tuple(h | wrist_hit for h in hit)
+        for above, part_kernels in arm:
+            if name in above:
+                arm_hit = arm_overlap(above[name], part_kernels)
+                hit = tuple(h | arm_hit for h in hit)
         # A placement may brush a pushable object, not stand in it: moving through an object
         # would push it in ways the search does not model; displacing it is Push's job.
         over = tuple(
@@ -246,12 +264,6 @@ def _bearing_bins(maps: CostMaps) -> np.ndarray:
     bearing = np.arctan2(xy[..., 1], xy[..., 0])
     b = np.asarray(WRIST_BEARINGS)
     return np.abs(bearing[..., None] - b).argmin(axis=-1)
-
-
-def _tall_objects(maps: CostMaps, travel_height_m: float, wrist_above_m: float) -> set[str]:
-    """Objects whose top reaches the wrist when the tool is at travel height."""
-    reach = travel_height_m + wrist_above_m
-    return {n for n in maps.names if maps.top_m(n) > reach}
 
 
 def _low_objects(maps: CostMaps, travel_height_m: float, hand_above_m: float) -> set[str]:

@@ -12,11 +12,29 @@ from impact.planning.types import Move, PlanProblem, Primitive, Push, Rotate, To
 FINGERTIP_BELOW_TOOL_M = 0.011  # the closed fingertips reach this far below the tool centre
 
 
-def near_yaw(yaw: float, previous: float) -> float:
-    """The gripper-equivalent yaw (modulo π) closest to `previous`, kept within ±π/2 + 0.3."""
-    candidates = [yaw + k * math.pi for k in (-2, -1, 0, 1, 2)]
-    candidates = [c for c in candidates if abs(c) <= math.pi / 2 + 0.3] or candidates
-    return min(candidates, key=lambda c: abs(c - previous))
+def _short_turn(yaw: float, previous: float) -> float:
+    """The gripper-equivalent yaw (modulo π) closest to `previous`: the short way round."""
+    return previous + (yaw - previous + math.pi / 2) % math.pi - math.pi / 2
+
+
+def arm_yaws(points: Sequence[tuple[float, float]], yaws: Sequence[float], window) -> list[float]:
+    """Physical yaws [rad] for gripper yaws (each meaningful modulo π) at tool positions
+    [m]: every turn takes the short way, and the whole sequence is shifted by the multiple
+    of π that keeps yaw − bearing deepest inside the arm's `window` (lo, hi)."""
+    if not yaws:
+        return []
+    out = [float(yaws[0])]
+    for yaw in yaws[1:]:
+        out.append(_short_turn(yaw, out[-1]))
+    rel = np.asarray(out) - np.arctan2([p[1] for p in points], [p[0] for p in points])
+    lo, hi = window
+
+    def margin(k: int) -> float:
+        shifted = rel + k * math.pi
+        return float(min((shifted - lo).min(), (hi - shifted).min()))
+
+    best = max(range(-3, 4), key=lambda k: (margin(k), -abs(k)))
+    return [y + best * math.pi for y in out]
 
 
 def touch_height_m(problem: PlanProblem) -> float:
@@ -31,29 +49,32 @@ def plan_waypoints(
     first_yaw: float,
     primitives: Sequence[Primitive],
     goal_yaw: float,
-    to_target: bool = True,
+    through: int | None = None,
 ) -> tuple[ToolWaypoint, ...]:
-    """Down from the start pose to travel height, along the primitives, down to touch (or,
-    without `to_target`, stopping where the primitives end)."""
+    """Down from the start pose to travel height, along the primitives, down to touch.
+    With `through`, only the waypoints up to the end of primitive `through` (yaws are still
+    chosen for the whole plan, so the two agree)."""
     m = problem.motion
     z = m.travel_height_m
-    yaw = near_yaw(first_yaw, problem.start.yaw)
     x, y = problem.start.x, problem.start.y
-    out = [ToolWaypoint(x, y, m.approach_height_m, problem.start.yaw), ToolWaypoint(x, y, z, yaw)]
+    rows = [(x, y, z, first_yaw)]  # (x, y, z, gripper yaw modulo π)
+    ends = []
     for prim in primitives:
         if isinstance(prim, Rotate):
-            yaw = near_yaw(prim.yaw_to, yaw)
-            out.append(ToolWaypoint(x, y, z, yaw))
+            rows.append((x, y, z, prim.yaw_to))
         elif isinstance(prim, Move | Push):
             x, y = prim.end
-            out.append(ToolWaypoint(x, y, z, yaw))
-    if not to_target:
-        return tuple(_dedupe(out))
-    yaw = near_yaw(goal_yaw, yaw)
+            rows.append((x, y, z, rows[-1][3]))
+        ends.append(len(rows))
     z_touch = touch_height_m(problem)
-    out.append(ToolWaypoint(x, y, z_touch, yaw))
+    rows.append((x, y, z_touch, goal_yaw))
     tx, ty = approach_point(problem, x, y)
-    out.append(ToolWaypoint(tx, ty, z_touch, yaw))
+    rows.append((tx, ty, z_touch, goal_yaw))
+    yaws = arm_yaws([(r[0], r[1]) for r in rows], [r[3] for r in rows], m.yaw_window_rad)
+    start = ToolWaypoint(problem.start.x, problem.start.y, m.approach_height_m, problem.start.yaw)
+    out = [start, *(ToolWaypoint(r[0], r[1], r[2], w) for r, w in zip(rows, yaws, strict=True))]
+    if through is not None:
+        out = out[: 1 + ends[through]]
     return tuple(_dedupe(out))
 
 

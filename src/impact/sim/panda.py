@@ -39,28 +39,45 @@ class Panda:
             flags=pb.URDF_USE_SELF_COLLISION_EXCLUDE_ALL_PARENTS,
             physicsClientId=client,
         )
+        # PyBullet's null-space IK wants limits and rest poses for every movable joint
+        # (arm and fingers); with shorter lists it silently ignores them all.
         info = [pb.getJointInfo(self.body, j, physicsClientId=client) for j in ARM_JOINTS]
+        fingers = [pb.getJointInfo(self.body, j, physicsClientId=client) for j in FINGER_JOINTS]
         self.lower = [i[8] for i in info]
         self.upper = [i[9] for i in info]
+        self._finger_lower = [i[8] for i in fingers]
+        self._finger_upper = [i[9] for i in fingers]
+        self._finger_ranges = [
+            u - lo for lo, u in zip(self._finger_lower, self._finger_upper, strict=True)
+        ]
         self.ranges = [u - lo for lo, u in zip(self.lower, self.upper, strict=True)]
         self.n_dof = pb.getNumJoints(self.body, physicsClientId=client)
 
     def solve_ik(self, position, yaw: float, iterations: int = 30) -> np.ndarray:
-        """Arm joint angles [rad] that put the tool centre at position [m], pointing down."""
+        """Arm joint angles [rad] that put the tool centre at position [m], pointing down,
+        the arm held near `rest_pose` through the null space."""
         q = pb.calculateInverseKinematics(
             self.body,
             TOOL_LINK,
             targetPosition=list(position),
             targetOrientation=gripper_down(yaw),
-            lowerLimits=self.lower,
-            upperLimits=self.upper,
-            jointRanges=self.ranges,
-            restPoses=list(REST_POSE),
+            lowerLimits=[*self.lower, *self._finger_lower],
+            upperLimits=[*self.upper, *self._finger_upper],
+            jointRanges=[*self.ranges, *self._finger_ranges],
+            restPoses=[*self.rest_pose(position, yaw), FINGER_OPENING_M, FINGER_OPENING_M],
             maxNumIterations=iterations,
             residualThreshold=1e-5,
             physicsClientId=self.client,
         )
         return np.asarray(q[: len(ARM_JOINTS)])
+
+    def rest_pose(self, position, yaw: float) -> tuple[float, ...]:
+        """REST_POSE turned to face the tool: the arm in the vertical plane through the base
+        axis and the tool, the hand's yaw taken by joint 7 alone."""
+        bearing = math.atan2(position[1], position[0])
+        q7 = (bearing + math.pi / 4 - yaw + math.pi) % (2 * math.pi) - math.pi
+        q7 = min(max(q7, self.lower[6]), self.upper[6])
+        return (bearing, *REST_POSE[1:6], q7)
 
     def reset_to(self, position, yaw: float) -> None:
         """Teleport the arm to the tool pose (no dynamics), refining IK from its own result."""
