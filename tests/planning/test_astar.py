@@ -327,3 +327,49 @@ def test_tabulated_placements_equal_the_per_state_penalty(wall_maps, shift):
         else:
             assert tabulated == pytest.approx(p, abs=1e-12)
     assert seen == {(True, False), (False, False), (False, True)}  # invalid, free, priced
+
+
+def _invalid_at(maps, tool_cell, bins=12):
+    layers = build_layers(
+        maps,
+        maps.M_prime,
+        (),
+        ("post",),
+        PlanProblem(maps, ToolPose(0.1, 0.1, 0)).gripper,
+        AStarConfig(yaw_bins=bins),
+    )
+    return [bool(inv[tool_cell]) for inv in layers.invalid]
+
+
+@pytest.mark.parametrize(
+    ("side", "height_cells", "blocked"),
+    [(+1, 30, True), (-1, 30, False), (+1, 8, False)],
+)
+def test_joint_6_housing_meets_tall_objects_on_one_side_only(side, height_cells, blocked):
+    """A 2 cm post 8 cm behind the tool and 9 cm to its left (counter-clockwise of the line
+    from the robot base) stands under joint 6's housing (0.20-0.22 m up): it blocks the
+    tool there when it is 0.31 m tall, not when it is on the right or 0.09 m tall. The hand
+    itself (0.03 m across its thin side, 0.10 m along) is clear of it at every yaw."""
+    shape = (90, 60)
+    tool = (60, 20)  # x 0.605 m, y 0.205 m: bearing 18.7° from the base at the origin
+    b = math.atan2(0.205, 0.605)
+    u, n = np.array([math.cos(b), math.sin(b)]), np.array([-math.sin(b), math.cos(b)])
+    px, py = np.array([0.605, 0.205]) - 0.08 * u + side * 0.09 * n
+    post = disc(shape, round(px / 0.01 - 0.5), round(py / 0.01 - 0.5), 1)
+    objects = {"target": (disc(shape, 80, 50, 2), -1), "post": (post, 9)}
+    maps = make_maps(shape, objects, "target", height_cells=height_cells)
+    bins = _invalid_at(maps, tool)
+    assert all(bins) if blocked else not any(bins)
+
+
+def test_a_part_of_the_arm_meets_only_what_reaches_its_height():
+    """`footprint_above` keeps the columns of an object's voxels above a height: a vase-like
+    body whose upper half is a narrow neck has a small footprint up there."""
+    shape = (40, 40)
+    maps = make_maps(shape, {"target": (disc(shape, 20, 20, 6), -1)}, "target", height_cells=10)
+    neck = disc(shape, 20, 20, 2)
+    empty = maps.labels[0, 0, 5]
+    maps.labels[~neck, 6:] = empty  # above 6 cm only the neck is left
+    assert maps.footprint_above("target", 0.0).sum() == disc(shape, 20, 20, 6).sum()
+    assert (maps.footprint_above("target", 0.08) == neck).all()
+    assert not maps.footprint_above("target", 0.11).any()

@@ -128,6 +128,29 @@ def test_execute_straight_path_reaches_goal():
     assert rollout.waypoints_done == 2
 
 
+def test_the_arm_stays_in_the_plane_through_its_base_and_the_tool():
+    """After the tool travels and turns 135° in small steps, joint 1 points at the tool,
+    joints 3 and 5 stay near zero and joint 7 holds the yaw (the null-space IK: with
+    PyBullet's limits given for the arm joints only it is silently off, and joint 1 drifts
+    0.3 rad off the tool's bearing while the forearm swings sideways)."""
+    from impact.sim._pybullet import pb
+    from impact.sim.panda import ARM_JOINTS
+
+    with World.create(scene(ONE_BOX), config=NO_JITTER) as world:
+        path = [Waypoint(0.45, -0.25, 0.04, 0.0), Waypoint(0.60, -0.20, 0.04, 0.0)]
+        path += [Waypoint(0.60, -0.20, 0.04, math.radians(a)) for a in (45, 90, 135)]
+        rollout = world.execute(path)
+        q = [
+            pb.getJointState(world.robot.body, j, physicsClientId=world.client)[0]
+            for j in ARM_JOINTS
+        ]
+        pos, yaw = world.tool_pose()
+    assert rollout.end is ExecutionEnd.COMPLETED
+    assert abs(q[0] - math.atan2(pos[1], pos[0])) < 0.1
+    assert abs(q[2]) < 0.1 and abs(q[4]) < 0.1
+    assert abs(yaw - math.radians(135)) < 0.05
+
+
 def test_path_into_a_book_stack_gets_stuck_and_logs_contact():
     with World.create(scene(BOOKS), config=NO_JITTER) as world:
         rollout = world.execute([Waypoint(0.55, 0.0, 0.25), Waypoint(0.55, 0.0, 0.01)])

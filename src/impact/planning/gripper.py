@@ -8,18 +8,19 @@ y in [-0.030, 0.030]. The reference implementation uses 16 x 4 cells at 1 cm for
 Above the hand, the wrist and forearm trail from the tool toward the robot base. The
 executor holds the arm in the vertical plane through the base axis and the tool (joint 7
 takes the yaw, see `impact.sim.panda`), so they do not turn with the tool's yaw. Ray casts
-up at that posture (tool at travel height, reaches 0.45-0.72 m, bearings 0-30°, any yaw)
-find, in the tool's radial frame (d along the line from the base through the tool, l across
-it, counter-clockwise positive):
+up at that posture (tool at travel height 0.04 m, reaches 0.35-0.84 m, bearings 0-40°, any
+yaw) find, in the tool's radial frame (d along the line from the base through the tool, l
+across it, counter-clockwise positive):
 
 - the wrist (link 7 and the top of the hand): d in [-0.12, 0.06] m, |l| <= 0.05 m, from
   0.10 m above the tool centre;
 - joint 6's housing on the forearm, to one side only: d in [-0.13, -0.03] m, l in
-  [0.05, 0.13] m, from 0.16 m above the tool centre (0.20 m above the table).
+  [0.05, 0.13] m, its underside 0.20-0.22 m above the table; modelled from 0.18 m above
+  the tool because perceived tops run one voxel (1 cm) above the true ones;
+- the forearm, rising toward the elbow: steeply near the base, flatter at long reach.
 
-Only objects taller than a part's height reach it; `arm_kernel` is checked against those
-(the paper's 2D footprint alone let the forearm sweep wine glasses in gaps, and the housing
-touch a vase 11 cm to the side of the tool).
+Each part meets only what of an object reaches above its underside
+(`CostMaps.footprint_above`); `arm_kernel` rasterises it per heading.
 """
 
 from __future__ import annotations
@@ -81,7 +82,7 @@ class GripperFootprint:
 
     def arm_kernel(self, part: ArmPart, cell_m: float, bearing: float = 0.0) -> np.ndarray:
         """Odd-sized bool kernel of one arm part for a tool at `bearing` [rad] from the robot
-        base (atan2(y, x)), centred on the tool."""
+        base (atan2(y, x)), centred on the tool: the cells whose centres the box covers."""
         reach = max(math.hypot(d, lat) for d in part.d_m for lat in part.l_m)
         r = math.ceil(reach / cell_m)
         offs = np.arange(-r, r + 1) * cell_m

@@ -21,6 +21,18 @@ REST_POSE = (0.0, -0.35, 0.0, -2.3, 0.0, 1.95, math.pi / 4)
 FINGER_OPENING_M = 0.0  # each finger's travel: closed, the way the gripper reaches
 
 
+# The Panda's arm in its own vertical plane (joints 1, 3 and 5 not bending it sideways), in
+# (r, z): r the distance from the base axis, z the height; measured from the URDF's zero pose.
+_SHOULDER = np.array([0.0, 0.333])  # joint 2
+_UPPER_ARM = np.array([0.0825, 0.316])  # joint 2 -> joint 4 at q2 = 0
+_FOREARM = np.array([-0.0825, 0.384])  # joint 4 -> joint 6 at q2 = q4 = 0
+_WRIST_TO_TOOL = np.array([0.088, -0.212])  # joint 6 -> tool centre, hand pointing down
+
+
+def _tilt(t: float) -> np.ndarray:
+    return np.array([math.sin(t), math.cos(t)])
+
+
 def gripper_down(yaw: float) -> tuple[float, float, float, float]:
     """Quaternion of the tool pointing down, its x axis at heading yaw [rad] (fingers along y)."""
     return tuple(pb.getQuaternionFromEuler((math.pi, 0.0, yaw)))
@@ -53,9 +65,41 @@ class Panda:
         self.ranges = [u - lo for lo, u in zip(self.lower, self.upper, strict=True)]
         self.n_dof = pb.getNumJoints(self.body, physicsClientId=client)
 
+    def planar_ik(self, position, yaw: float) -> np.ndarray | None:
+        """Closed-form joint angles [rad] with the arm in the vertical plane through the base
+        axis and the tool: joint 1 at the tool's bearing, joints 3 and 5 at zero, the elbow
+        up, joint 6 keeping the hand pointing down and joint 7 taking the yaw. None where
+        that posture cannot reach the pose within the joint limits."""
+        x, y, z = (float(v) for v in position)
+        bearing = math.atan2(y, x)
+        wrist = np.array([math.hypot(x, y), z]) - _WRIST_TO_TOOL - _SHOULDER
+        l1, l2 = np.linalg.norm(_UPPER_ARM), np.linalg.norm(_FOREARM)
+        a_u = math.atan2(_UPPER_ARM[0], _UPPER_ARM[1])
+        a_f = math.atan2(_FOREARM[0], _FOREARM[1])
+        c = (wrist @ wrist - l1 * l1 - l2 * l2) / (2 * l1 * l2)
+        if abs(c) > 1.0:
+            return None
+        gamma = math.atan2(wrist[0], wrist[1])
+        for delta in (math.acos(c), -math.acos(c)):
+            a = gamma + math.atan2(l2 * math.sin(delta), l1 + l2 * math.cos(delta))
+            q2 = a - a_u
+            q4 = delta - a_u + a_f
+            q6 = q2 - q4
+            q7 = (bearing + math.pi / 4 - yaw + math.pi) % (2 * math.pi) - math.pi
+            q = np.array([bearing, q2, 0.0, q4, 0.0, q6, q7])
+            if np.all(q >= np.asarray(self.lower) - 1e-9) and np.all(
+                q <= np.asarray(self.upper) + 1e-9
+            ):
+                return q
+        return None
+
     def solve_ik(self, position, yaw: float, iterations: int = 30) -> np.ndarray:
-        """Arm joint angles [rad] that put the tool centre at position [m], pointing down,
-        the arm held near `rest_pose` through the null space."""
+        """Arm joint angles [rad] that put the tool centre at position [m], pointing down:
+        `planar_ik` where it reaches, else PyBullet's IK with the arm held near `rest_pose`
+        through the null space."""
+        planar = self.planar_ik(position, yaw)
+        if planar is not None:
+            return planar
         q = pb.calculateInverseKinematics(
             self.body,
             TOOL_LINK,
