@@ -373,3 +373,43 @@ def test_a_part_of_the_arm_meets_only_what_reaches_its_height():
     assert maps.footprint_above("target", 0.0).sum() == disc(shape, 20, 20, 6).sum()
     assert (maps.footprint_above("target", 0.08) == neck).all()
     assert not maps.footprint_above("target", 0.11).any()
+
+
+def _with_low_wall(height_cells_wall: int):
+    """A target 0.12 m tall behind a high-cost wall across the whole map, the wall cut
+    down to `height_cells_wall` cells."""
+    shape = (60, 60)
+    objects = {"target": (disc(shape, 48, 30, 4), -1), "wall": (rect(shape, 28, 32, 0, 60), 9)}
+    maps = make_maps(shape, objects, "target", height_cells=11)
+    wall = objects["wall"][0]
+    empty = maps.labels[0, 0, 20]
+    maps.labels[wall, 1 + height_cells_wall :] = empty
+    return maps
+
+
+def test_the_gripper_passes_over_what_stays_below_its_fingertips_at_a_raised_height():
+    """A 0.05 m wall closes the map at the base travel height (0.04 m); at the raised
+    height (0.10 m, which the 0.12 m target reaches) the fingertips pass 4 cm over it, so
+    the plan goes there. Without raised heights there is no path."""
+    from impact.planning.astar import objects_under, travel_heights
+    from impact.planning.config import MotionConfig
+
+    maps = _with_low_wall(4)
+    start = ToolPose(0.10, 0.30, 0.0)
+    assert travel_heights(PlanProblem(maps, start)) == [0.10, 0.04]
+    assert objects_under(maps, 0.10) == {"wall"} and objects_under(maps, 0.04) == set()
+    raised = solve(maps, start)
+    assert raised.status is PlanStatus.FOUND
+    assert {round(w.z, 3) for w in raised.waypoints[1:]} == {0.10}
+    flat = PlanProblem(maps, start, motion=MotionConfig(raised_travel_heights_m=()))
+    result = ContactAwareAStar(IMPACT).plan(flat, np.random.default_rng(0))
+    assert result.status is PlanStatus.NO_PATH
+
+
+def test_a_raised_height_is_not_tried_when_the_target_is_lower():
+    """A 0.06 m target is touched from the base travel height only."""
+    from impact.planning.astar import travel_heights
+
+    shape = (40, 40)
+    maps = make_maps(shape, {"target": (disc(shape, 30, 20, 3), -1)}, "target", height_cells=5)
+    assert travel_heights(PlanProblem(maps, ToolPose(0.1, 0.2, 0.0))) == [0.04]

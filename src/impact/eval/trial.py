@@ -72,6 +72,9 @@ class _ClosedLoop:
             k = _first_push(plan.primitives)
             if k is None:
                 break
+            # The planner chose the travel height; the waypoints say which.
+            motion = problem.motion.model_copy(update={"travel_height_m": plan.waypoints[1].z})
+            problem = dataclasses.replace(problem, motion=motion)
             head = plan_waypoints(
                 problem, plan.waypoints[1].yaw, plan.primitives, plan.waypoints[-1].yaw, k
             )

@@ -10,6 +10,7 @@ whether pushes exist and whether a push outcome is checked against the map (dire
 
 from __future__ import annotations
 
+import dataclasses
 import heapq
 import math
 import time
@@ -31,7 +32,11 @@ from impact.planning.types import (
     Push,
     Rotate,
 )
-from impact.planning.waypoints import plan_waypoints
+from impact.planning.waypoints import (
+    FINGERTIP_BELOW_TOOL_M,
+    plan_waypoints,
+    touch_height_wanted_m,
+)
 
 NEIGHBOURS = tuple(
     (di, dj, math.hypot(di, dj)) for di in (-1, 0, 1) for dj in (-1, 0, 1) if di or dj
@@ -59,22 +64,51 @@ class ContactAwareAStar:
         self.allows_contact = not options.collision_free
 
     def plan(self, problem: PlanProblem, rng: np.random.Generator) -> PlanResult:
-        """Search; `rng` is unused (A* is deterministic) but kept for the protocol."""
+        """Search at each admissible travel height, highest first, and return the first
+        plan found (else the last height's answer); `rng` is unused (A* is deterministic)
+        but kept for the protocol."""
         del rng
         t0 = time.perf_counter()
+        result = None
+        for height in travel_heights(problem):
+            motion = problem.motion.model_copy(update={"travel_height_m": height})
+            result = self._plan_at(dataclasses.replace(problem, motion=motion), t0)
+            if result.found:
+                break
+        return result
+
+    def _plan_at(self, problem: PlanProblem, t0: float) -> PlanResult:
         opts, cfg, maps = self.options, problem.config, problem.maps
+        height = problem.motion.travel_height_m
         values = maps.M_prime if opts.map_kind is MapKind.M_PRIME else maps.M
-        others = tuple(n for n in maps.names if n != maps.target)
+        under = objects_under(maps, height)
+        others = tuple(n for n in maps.names if n != maps.target and n not in under)
         if opts.collision_free:
             pushable, fixed = (), others
         else:
             pushable = tuple(n for n in others if maps.is_low_cost(n))
             fixed = tuple(n for n in others if not maps.is_low_cost(n))
-        layers = build_layers(
-            maps, values, pushable, fixed, problem.gripper, cfg, problem.motion.travel_height_m
-        )
+        layers = build_layers(maps, values, pushable, fixed, problem.gripper, cfg, height)
         search = _Search(layers, problem, opts, t0)
         return search.run(self.name)
+
+
+def travel_heights(problem: PlanProblem) -> list[float]:
+    """The travel heights [m] to plan at, highest first: each raised height the target's
+    top reaches (so the gripper touches it at that height, with no descent the search does
+    not model), then the base travel height."""
+    m = problem.motion
+    top = problem.maps.top_m(problem.maps.target)
+    raised = sorted((h for h in m.raised_travel_heights_m if h > m.travel_height_m), reverse=True)
+    return [h for h in raised if touch_height_wanted_m(top) >= h] + [m.travel_height_m]
+
+
+def objects_under(maps, travel_height_m: float) -> set[str]:
+    """Objects whose perceived top stays below the fingertips at this travel height: the
+    gripper passes over them, so they are neither obstacles nor pushed (their cells are
+    still priced by the map under the gripper)."""
+    reach = travel_height_m - FINGERTIP_BELOW_TOOL_M
+    return {n for n in maps.names if n != maps.target and maps.top_m(n) <= reach}
 
 
 class _Search:

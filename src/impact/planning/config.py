@@ -46,6 +46,9 @@ class MotionConfig(BaseModel):
     model_config = ConfigDict(extra="forbid", frozen=True)
 
     travel_height_m: float = Field(default=0.04, gt=0)  # tool centre above the table
+    # Tried first, highest first, where the target's top reaches them: a higher hand keeps
+    # the wrist and forearm 6 cm further above what stands between the tool and the base.
+    raised_travel_heights_m: tuple[float, ...] = (0.10,)
     approach_height_m: float = Field(default=0.30, gt=0)  # the start pose's height
     min_touch_height_m: float = Field(default=0.015, gt=0)  # lowest the tool goes at the end
     touch_overshoot_m: float = Field(default=0.03, ge=0)  # last move toward the target

@@ -37,10 +37,15 @@ def arm_yaws(points: Sequence[tuple[float, float]], yaws: Sequence[float], windo
     return [y + best * math.pi for y in out]
 
 
+def touch_height_wanted_m(target_top_m: float) -> float:
+    """Tool height [m] that puts the fingertips 1.5 cm below the target's perceived top."""
+    return target_top_m + FINGERTIP_BELOW_TOOL_M - 0.015
+
+
 def touch_height_m(problem: PlanProblem) -> float:
     """Tool height at the end: fingertips just below the target's top, within limits."""
     m = problem.motion
-    wanted = problem.maps.top_m(problem.maps.target) + FINGERTIP_BELOW_TOOL_M - 0.015
+    wanted = touch_height_wanted_m(problem.maps.top_m(problem.maps.target))
     return float(min(m.travel_height_m, max(m.min_touch_height_m, wanted)))
 
 
