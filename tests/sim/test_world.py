@@ -202,3 +202,59 @@ def test_rollouts_join_in_time():
     assert both.pose_times_s[-1] == pytest.approx(both.duration_s)
     assert both.end is b.end and both.final_pose("box") == b.final_pose("box")
     assert both.initial_pose("box") == a.initial_pose("box")
+
+
+def test_the_planners_arm_model_covers_the_simulated_arm():
+    """Rays cast up at the simulated Panda (tool at travel height, planar posture) hit the
+    arm above the hand only inside a part of `planning.gripper.ARM_PARTS` for that reach, or
+    over the hand's own footprint, and never more than 2.5 cm below the part's modelled
+    underside (the joint 6 housing is modelled 2 cm above its lowest point because
+    perceived tops run 1 cm high). Surfaces above 0.32 m, taller than anything bundled,
+    are left out."""
+    from impact.planning.gripper import ARM_PARTS, GripperFootprint
+    from impact.sim._pybullet import pb
+    from impact.sim.panda import Panda
+
+    travel, hand = 0.04, GripperFootprint().hand_half
+    client = pb.connect(pb.DIRECT)
+    try:
+        robot = Panda(client)
+        grid = [
+            (d, lat) for d in np.arange(-0.30, 0.101, 0.01) for lat in np.arange(-0.16, 0.161, 0.01)
+        ]
+        escaped = []
+        for reach, bearing_deg, turn_deg in [
+            (0.45, -30, 0),
+            (0.55, 0, 60),
+            (0.65, 30, 120),
+            (0.78, 10, 150),
+        ]:
+            b = math.radians(bearing_deg)
+            yaw = b + math.radians(turn_deg)
+            pos = np.array([reach * math.cos(b), reach * math.sin(b), travel])
+            robot.reset_to(pos, yaw)
+            u, n = np.array([math.cos(b), math.sin(b)]), np.array([-math.sin(b), math.cos(b)])
+            starts = [[*(pos[:2] + d * u + lat * n), 0.0] for d, lat in grid]
+            hits = pb.rayTestBatch(
+                starts, [[s[0], s[1], 0.6] for s in starts], physicsClientId=client
+            )
+            for (d, lat), h in zip(grid, hits, strict=True):
+                if h[0] != robot.body or h[1] not in (2, 3, 4, 5, 6) or h[3][2] > 0.32:
+                    continue
+                z = h[3][2]
+                rel = d * u + lat * n  # into the tool frame, for the hand's footprint
+                tx = rel[0] * math.cos(yaw) + rel[1] * math.sin(yaw)
+                ty = -rel[0] * math.sin(yaw) + rel[1] * math.cos(yaw)
+                over_hand = abs(tx) <= hand[0] + 0.011 and abs(ty) <= hand[1] + 0.011
+                in_part = any(
+                    p.reach_m[0] <= reach < p.reach_m[1]
+                    and p.d_m[0] - 0.011 <= d <= p.d_m[1] + 0.011
+                    and p.l_m[0] - 0.011 <= lat <= p.l_m[1] + 0.011
+                    and travel + p.above_tool_m <= z + 0.025
+                    for p in ARM_PARTS
+                )
+                if not (over_hand or in_part):
+                    escaped.append((reach, round(d, 2), round(lat, 2), round(z, 3)))
+    finally:
+        pb.disconnect(client)
+    assert escaped == []

@@ -29,10 +29,6 @@ _FOREARM = np.array([-0.0825, 0.384])  # joint 4 -> joint 6 at q2 = q4 = 0
 _WRIST_TO_TOOL = np.array([0.088, -0.212])  # joint 6 -> tool centre, hand pointing down
 
 
-def _tilt(t: float) -> np.ndarray:
-    return np.array([math.sin(t), math.cos(t)])
-
-
 def gripper_down(yaw: float) -> tuple[float, float, float, float]:
     """Quaternion of the tool pointing down, its x axis at heading yaw [rad] (fingers along y)."""
     return tuple(pb.getQuaternionFromEuler((math.pi, 0.0, yaw)))
