@@ -107,24 +107,25 @@ def build_layers(
         above = {n: maps.footprint_above(n, z) for n in maps.names}
         above = {n: fp for n, fp in above.items() if fp.any()}
         if where.any() and above:
-            kernels_b = [gripper.arm_kernel(part, cell, b) for b in WRIST_BEARINGS]
-            arm.append((above, (kernels_b, where)))
+            kernels = [gripper.arm_kernel(part, cell, b) for b in WRIST_BEARINGS]
+            arm.append((above, (kernels, where)))
 
     def arm_overlap(layer: np.ndarray, part) -> np.ndarray:
-        """Where an arm part, trailing toward the base from each cell, meets `layer`."""
+        """Where an arm part (its kernels per bearing and the cells whose reach it holds
+        for), trailing toward the base from each cell, meets `layer`."""
         part_kernels, where = part
         per_bearing = np.stack([_corr(layer, k) > 0.5 for k in part_kernels])
         return np.take_along_axis(per_bearing, bearing_bin[None], axis=0)[0] & where
 
     arm_blocked = np.zeros((nx, ny), dtype=bool)
-    for above, part_kernels in arm:
+    for above, part in arm:
         # The arm may not meet a tall target either: only the gripper is meant to touch it.
         fixed_tall = np.zeros((nx, ny), dtype=bool)
         for n in (*fixed_obstacles, maps.target):
             if n in above:
                 fixed_tall |= above[n]
         if fixed_tall.any():
-            arm_blocked |= arm_overlap(fixed_tall, part_kernels)
+            arm_blocked |= arm_overlap(fixed_tall, part)
     movable = np.zeros((nx, ny), dtype=bool)
     for n in pushable:
         movable |= maps.footprints[n]
@@ -174,9 +175,9 @@ def build_layers(
         mean = tuple(_corr(vals, k) / n for k, n in zip(touching, kcount, strict=True))
         count = tuple(np.rint(_corr(fp, k)).astype(int) for k in touching)
         hit = tuple(c > 0 for c in count)
-        for above, part_kernels in arm:
+        for above, part in arm:
             if name in above:
-                arm_hit = arm_overlap(above[name], part_kernels)
+                arm_hit = arm_overlap(above[name], part)
                 hit = tuple(h | arm_hit for h in hit)
         # A placement may brush a pushable object, not stand in it: moving through an object
         # would push it in ways the search does not model; displacing it is Push's job.
