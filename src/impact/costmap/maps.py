@@ -51,13 +51,23 @@ class CostMaps:
         ks = np.nonzero((self.labels == idx).any(axis=(0, 1)))[0]
         return float((ks.max() + 1) * self.grid.cell_m + self.grid.origin[2]) if len(ks) else 0.0
 
+    def column_tops(self, name: str) -> np.ndarray:
+        """(nx, ny) int: per cell, how many voxels up the object's highest one ends (0 where
+        it has none); `footprint_above` is a threshold of it."""
+        idx = self.label_names.index(name)
+        mine = self.labels == idx
+        return np.where(
+            mine.any(axis=2), self.labels.shape[2] - np.argmax(mine[:, :, ::-1], axis=2), 0
+        )
+
+    def voxels_below(self, z_m: float) -> int:
+        """How many voxels of a column lie wholly at or below height z_m [m]."""
+        return max(0, int(np.floor((z_m - self.grid.origin[2]) / self.grid.cell_m + 1e-9)))
+
     def footprint_above(self, name: str, z_m: float) -> np.ndarray:
         """(nx, ny) bool: cells with a voxel of `name` reaching above height z_m [m] (what
         a part of the arm at that height can meet; the footprint itself is all heights)."""
-        idx = self.label_names.index(name)
-        cell, z0 = self.grid.cell_m, self.grid.origin[2]
-        k0 = max(0, int(np.floor((z_m - z0) / cell + 1e-9)))  # first voxel whose top is above
-        return (self.labels[:, :, k0:] == idx).any(axis=2)
+        return self.column_tops(name) > self.voxels_below(z_m)
 
     @property
     def low_cost_objects(self) -> tuple[str, ...]:

@@ -100,14 +100,15 @@ def build_layers(
     ii, jj = np.indices((nx, ny))
     cell_xy = maps.grid.cell_centre_xy(ii, jj)
     reach = np.hypot(cell_xy[..., 0], cell_xy[..., 1])
+    column_tops = {n: maps.column_tops(n) for n in maps.names}
     arm = []
     for part in gripper.arm_parts:
         where = (reach >= part.reach_m[0]) & (reach < part.reach_m[1])
-        z = travel_height_m + part.above_tool_m
-        above = {n: maps.footprint_above(n, z) for n in maps.names}
+        k0 = maps.voxels_below(travel_height_m + part.above_tool_m)
+        above = {n: tops > k0 for n, tops in column_tops.items()}
         above = {n: fp for n, fp in above.items() if fp.any()}
         if where.any() and above:
-            kernels = [gripper.arm_kernel(part, cell, b) for b in WRIST_BEARINGS]
+            kernels = [gripper.arm_kernel(part, cell, b) for b in ARM_BEARINGS]
             arm.append((above, (kernels, where)))
 
     def arm_overlap(layer: np.ndarray, part) -> np.ndarray:
@@ -255,15 +256,15 @@ def relaxed_cost_to_go(
     return per_cell * dist
 
 
-WRIST_BEARINGS = tuple(np.radians(np.arange(-60.0, 61.0, 10.0)))  # forearm headings, 10° apart
+ARM_BEARINGS = tuple(np.radians(np.arange(-60.0, 61.0, 10.0)))  # arm headings, 10° apart
 
 
 def _bearing_bins(maps: CostMaps) -> np.ndarray:
-    """(nx, ny) index into WRIST_BEARINGS of each cell's bearing from the robot base."""
+    """(nx, ny) index into ARM_BEARINGS of each cell's bearing from the robot base."""
     ii, jj = np.indices(maps.grid.shape_2d)
     xy = maps.grid.cell_centre_xy(ii, jj)
     bearing = np.arctan2(xy[..., 1], xy[..., 0])
-    b = np.asarray(WRIST_BEARINGS)
+    b = np.asarray(ARM_BEARINGS)
     return np.abs(bearing[..., None] - b).argmin(axis=-1)
 
 

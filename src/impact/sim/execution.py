@@ -53,8 +53,9 @@ def run_waypoints(
     # Waypoint yaws are physical: the tool turns by their differences (a planner picks
     # the way round). Only the turn from where the tool is now to the first waypoint, whose
     # yaw may be given modulo a full turn, takes the short way.
-    yaws[1] = yaws[0] + _wrap(yaws[1] - yaws[0])
-    yaws[2:] += yaws[1] - waypoints[0].yaw
+    if waypoints:
+        yaws[1] = yaws[0] + _wrap(yaws[1] - yaws[0])
+        yaws[2:] += yaws[1] - waypoints[0].yaw
     durations = segment_durations(points, yaws, cfg.tool_speed_m_s, cfg.yaw_rate_rad_s)
     n_seg = len(durations)
 

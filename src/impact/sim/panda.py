@@ -29,6 +29,12 @@ _FOREARM = np.array([-0.0825, 0.384])  # joint 4 -> joint 6 at q2 = q4 = 0
 _WRIST_TO_TOOL = np.array([0.088, -0.212])  # joint 6 -> tool centre, hand pointing down
 
 
+def _joint7(bearing: float, yaw: float) -> float:
+    """Joint 7 [rad, wrapped to ±π] that gives the hand `yaw` with the arm in its plane at
+    `bearing` (joints 3 and 5 at zero, the hand pointing down)."""
+    return (bearing + math.pi / 4 - yaw + math.pi) % (2 * math.pi) - math.pi
+
+
 def gripper_down(yaw: float) -> tuple[float, float, float, float]:
     """Quaternion of the tool pointing down, its x axis at heading yaw [rad] (fingers along y)."""
     return tuple(pb.getQuaternionFromEuler((math.pi, 0.0, yaw)))
@@ -81,8 +87,7 @@ class Panda:
             q2 = a - a_u
             q4 = delta - a_u + a_f
             q6 = q2 - q4
-            q7 = (bearing + math.pi / 4 - yaw + math.pi) % (2 * math.pi) - math.pi
-            q = np.array([bearing, q2, 0.0, q4, 0.0, q6, q7])
+            q = np.array([bearing, q2, 0.0, q4, 0.0, q6, _joint7(bearing, yaw)])
             if np.all(q >= np.asarray(self.lower) - 1e-9) and np.all(
                 q <= np.asarray(self.upper) + 1e-9
             ):
@@ -115,8 +120,7 @@ class Panda:
         """REST_POSE turned to face the tool: the arm in the vertical plane through the base
         axis and the tool, the hand's yaw taken by joint 7 alone."""
         bearing = math.atan2(position[1], position[0])
-        q7 = (bearing + math.pi / 4 - yaw + math.pi) % (2 * math.pi) - math.pi
-        q7 = min(max(q7, self.lower[6]), self.upper[6])
+        q7 = min(max(_joint7(bearing, yaw), self.lower[6]), self.upper[6])
         return (bearing, *REST_POSE[1:6], q7)
 
     def reset_to(self, position, yaw: float) -> None:
