@@ -26,9 +26,9 @@ def test_a_trial_that_raises_becomes_an_error_record():
 
 def test_closed_loop_observes_again_after_its_push_and_goes_on():
     """walled_cup's plan pushes the bag of chips once. In closed loop the trial stops after
-    that push, backs off, observes, re-plans from where the tool is, and goes on: the
-    executed primitives start with the first plan's push and the contact log spans both
-    parts; the same seed gives the same trial."""
+    that push, backs off, observes, and (the bag landing where predicted) goes on with the
+    same plan: the executed primitives are the open-loop plan's, nothing is re-planned, and
+    the same seed gives the same trial."""
     request = TrialRequest(scene="walled_cup", method="impact_replan", seed=0)
     a = run_trial(request)
     assert a.error is None and a.status == "found"
@@ -37,8 +37,29 @@ def test_closed_loop_observes_again_after_its_push_and_goes_on():
     assert not any("do not split" in w for w in a.warnings)
     assert a.stage_times_s["replan_perception"] > 0
     assert a.ended is TrialEnd.REACHED and a.reach_target
+    assert not any("re-planned" in w for w in a.warnings)
     open_loop = run_trial(TrialRequest(scene="walled_cup", method="impact", seed=0))
-    first_push = kinds.index("push")
-    assert a.primitives[: first_push + 1] == open_loop.primitives[: first_push + 1]
+    assert a.primitives == open_loop.primitives
     b = run_trial(request)
     assert a.model_dump(exclude=TIMING) == b.model_dump(exclude=TIMING)
+
+
+def test_a_start_next_to_the_robot_base_plans_and_reaches(tmp_path):
+    """x = 0.21 m, inside the workspace: the hand would reach off the map there, so the
+    plan begins with a transit to a free descent point, and the trial reaches the target."""
+    from impact.scene.loader import library_dir
+
+    text = (library_dir() / "pitcher_mug.yaml").read_text()
+    path = tmp_path / "near_base.yaml"
+    path.write_text(text.replace("name: pitcher_mug", "name: near_base") + "start: [0.21, 0, 0]\n")
+    for method in ("impact", "cf_astar"):
+        r = run_trial(TrialRequest(scene=str(path), method=method, seed=0))
+        assert r.status == "found", (method, r.plan_message)
+        assert r.primitives[0]["kind"] == "transit"
+        assert r.ended is TrialEnd.REACHED
+
+
+def test_a_trial_without_a_plan_says_why():
+    r = run_trial(TrialRequest(scene="walled_soup", method="cf_astar", seed=0))
+    assert r.status == "no_path" and r.ended is TrialEnd.NO_PLAN
+    assert r.plan_message

@@ -14,7 +14,15 @@ from synthetic import disc, make_maps, rect
 from impact.planning.astar import AStarOptions, ContactAwareAStar, _Search
 from impact.planning.config import AStarConfig
 from impact.planning.layers import build_layers
-from impact.planning.types import MapKind, PlanProblem, PlanStatus, Push, Rotate, ToolPose
+from impact.planning.types import (
+    MapKind,
+    PlanProblem,
+    PlanStatus,
+    Push,
+    Rotate,
+    ToolPose,
+    Transit,
+)
 
 IMPACT = AStarOptions("impact")
 NODIR = AStarOptions("astar_nodir", map_kind=MapKind.M, directional=False)
@@ -196,11 +204,45 @@ def test_with_no_push_left_the_arrangement_is_its_own_cost_to_go():
     assert no_push.status is PlanStatus.NO_PATH
 
 
-def test_invalid_start_is_reported():
+def test_an_object_under_the_start_is_passed_by_a_transit_first():
+    """The start stands over "left" (8 cm tall, far below the 0.30 m start height): the
+    plan flies from the start to the nearest free descent point, comes down there, and
+    goes on; the transit is priced λ_m per cell flown."""
     maps = make_maps(N, GAP, "target")
-    result = solve(maps, ToolPose(0.29, 0.10, 0.0))  # inside "left"
+    start = ToolPose(0.29, 0.10, 0.0)  # over "left"
+    result = solve(maps, start)
+    assert result.status is PlanStatus.FOUND
+    transit = result.primitives[0]
+    assert isinstance(transit, Transit)
+    assert transit.start == pytest.approx((0.29, 0.10))
+    assert transit.height_m == pytest.approx(0.30)
+    flown = math.hypot(transit.end[0] - 0.29, transit.end[1] - 0.10) / maps.grid.cell_m
+    assert result.cost.transit >= AStarConfig().lambda_m * (flown - 1)
+    # The waypoints fly at the transit height, then descend at the descent point.
+    w = result.waypoints
+    assert (w[0].x, w[0].y, w[0].z) == pytest.approx((0.29, 0.10, 0.30))
+    assert (w[1].x, w[1].y, w[1].z) == pytest.approx((*transit.end, 0.30))
+    assert (w[2].x, w[2].y) == pytest.approx(transit.end) and w[2].z < 0.30
+    # No transit where the start is free.
+    free = solve(maps, ToolPose(0.10, 0.40, 0.0))
+    assert free.status is PlanStatus.FOUND
+    assert not any(isinstance(p, Transit) for p in free.primitives)
+
+
+def test_a_start_at_the_edge_of_the_map_descends_inside_it():
+    """At x = 0.01 m the hand reaches off the map at every yaw: still a plan."""
+    maps = make_maps(N, GAP, "target")
+    result = solve(maps, ToolPose(0.01, 0.40, 0.0))
+    assert result.status is PlanStatus.FOUND
+    assert isinstance(result.primitives[0], Transit)
+    assert result.primitives[0].end[0] > 0.02
+
+
+def test_a_start_inside_a_tall_object_is_refused_with_its_reason():
+    maps = make_maps(N, GAP, "target", height_cells=35)  # 0.36 m tall walls
+    result = solve(maps, ToolPose(0.29, 0.10, 0.0))
     assert result.status is PlanStatus.INVALID_START
-    assert result.waypoints == ()
+    assert "inside 'left'" in result.message
 
 
 def test_waypoints_start_at_the_start_pose_and_end_at_the_target(wall_maps):
@@ -220,10 +262,10 @@ def test_same_problem_same_plan(wall_maps):
     assert a.primitives == b.primitives and a.waypoints == b.waypoints
 
 
-def dijkstra_cost(search: _Search, start) -> float:
+def dijkstra_cost(search: _Search, start, g0: float = 0.0) -> float:
     """Optimal cost to any goal state, by plain Dijkstra over the same successor graph."""
-    dist = {start: 0.0}
-    heap = [(0.0, 0, start)]
+    dist = {start: g0}
+    heap = [(g0, 0, start)]
     tie = 0
     pushes = (0,) * search.n_obj
     while heap:
@@ -261,11 +303,8 @@ def test_astar_cost_equals_dijkstra_without_pushes(blocks, bins):
     others = tuple(n for n in maps.names if n != "target")
     layers = build_layers(maps, maps.M_prime, (), others, problem.gripper, config)
     search = _Search(layers, problem, CF, 0.0)
-    start = search.state(*maps.grid.cell_of_xy(0.05, 0.22), 0, ())
-    if search.penalty(start[0], start[1], 0, ()) is None:
-        assert result.status is PlanStatus.INVALID_START
-        return
-    best = dijkstra_cost(search, start)
+    sources, _ = search._start_states(*maps.grid.cell_of_xy(0.05, 0.22), 0)
+    best = min((dijkstra_cost(search, s, g0) for s, g0 in sources), default=math.inf)
     if math.isinf(best):
         assert result.status is PlanStatus.NO_PATH
     else:

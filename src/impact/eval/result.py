@@ -40,6 +40,7 @@ class TrialResult(BaseModel):
     seed: int
     costs: str = ""  # provider string the trial used ("" for methods without costs)
     status: str  # the planner's PlanStatus value, or "error"
+    plan_message: str = ""  # the planner's own word on why, for every status but "found"
     ended: TrialEnd
     reach_target: bool = False
     path_cost: float = 0.0  # Σ reference costs of touched non-target objects

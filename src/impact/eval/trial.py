@@ -15,6 +15,7 @@ from impact.eval.methods import METHODS, CostSource
 from impact.eval.metrics import no_motion_metrics, trial_metrics
 from impact.eval.pipeline import perceive
 from impact.eval.result import TrialEnd, TrialRequest, TrialResult, error_result
+from impact.planning.monitor import strays
 from impact.planning.types import PlanProblem, Push, ToolPose
 from impact.planning.waypoints import plan_waypoints
 from impact.scene.loader import load_scene
@@ -52,10 +53,12 @@ RELEASE_M = 0.02  # after a push, the tool backs off this far before the scene i
 
 class _ClosedLoop:
     """Execute a plan; with `replan`, stop after each push, back off, observe the scene
-    again and re-plan from there (at most `max_pushes` times), so the rest of the path
-    starts from where the pushed object really went; when no plan reaches the target from
-    there, the robot stops. Without `replan`, the whole plan runs open loop, as in the
-    paper."""
+    again and compare what the cameras see with what the plan predicted
+    (`planning.monitor.strays`): when the pushed object landed where d = D cos(φ)^γ put it
+    and nothing else moved, the plan goes on; when something strayed by more than the
+    tolerance, re-plan from the tool's pose with the new maps (at most `max_pushes` times
+    in all); when no plan reaches the target from there, the robot stops. Without
+    `replan`, the whole plan runs open loop, as in the paper."""
 
     def __init__(self, world, spec, planner, costs, push_rng, plan_rng, replan: bool):
         self.world, self.spec, self.planner, self.costs = world, spec, planner, costs
@@ -64,16 +67,20 @@ class _ClosedLoop:
         self.warnings: list[str] = []
         self.primitives: list = []
         self.replanning_time_s = 0.0
+        self.replans = 0
+        self.pushes_checked = 0
 
     def run(self, problem: PlanProblem, plan) -> Rollout:
         rollout = None
-        waypoints, primitives = _world(plan.waypoints), list(plan.primitives)
-        for _ in range(problem.config.max_pushes if self.replan else 0):
-            k = _first_push(plan.primitives)
+        done_prims, done_wps = 0, 0  # of the current plan, already executed
+        checks = problem.config.max_pushes if self.replan else 0
+        while checks > 0:
+            k = _first_push(plan.primitives, done_prims)
             if k is None:
                 break
-            # The planner chose the travel height; the waypoints say which.
-            motion = problem.motion.model_copy(update={"travel_height_m": plan.waypoints[1].z})
+            checks -= 1
+            # The planner chose the travel height (A* family, the only planners that push).
+            motion = problem.motion.model_copy(update={"travel_height_m": plan.travel_height_m})
             problem = dataclasses.replace(problem, motion=motion)
             head = plan_waypoints(
                 problem, plan.waypoints[1].yaw, plan.primitives, plan.waypoints[-1].yaw, k
@@ -81,24 +88,42 @@ class _ClosedLoop:
             if not _same_waypoints(head, plan.waypoints[: len(head)]):
                 self.warnings.append("the plan's waypoints do not split at its push; ran it whole")
                 break
-            ux, uy = plan.primitives[k].direction
+            push = plan.primitives[k]
+            ux, uy = push.direction
             end = head[-1]
             release = Waypoint(end.x - RELEASE_M * ux, end.y - RELEASE_M * uy, end.z, end.yaw)
-            part = self._execute([*_world(head), release])
+            part = self._execute([*_world(head[done_wps:]), release])
             rollout = part if rollout is None else rollout.then(part)
-            self.primitives += plan.primitives[: k + 1]
+            self.primitives += plan.primitives[done_prims : k + 1]
+            done_prims, done_wps = k + 1, len(head)
             if part.end is not ExecutionEnd.COMPLETED:
                 return rollout  # touched the target, or stopped: nothing left to re-plan
-            replanned = self._replan(problem)
+            seen = self._observe()
+            self.pushes_checked += 1
+            off = strays(problem.maps, seen.maps, push)
+            if not off:
+                continue  # the push landed as predicted: the rest of the plan still holds
+            self.replans += 1
+            where = (f"'{o.name}' {o.off_m * 100:.1f} cm off (IoU {o.overlap:.2f})" for o in off)
+            self.warnings.append(f"after pushing '{push.object}': {', '.join(where)}; re-planned")
+            replanned = self._replan(problem, seen)
             if replanned is None:
                 # The rest of the old plan assumed the object went where the model said; it
                 # did not, and no plan reaches the target from here: stop rather than shove.
                 return rollout
             problem, plan = replanned
-            waypoints, primitives = _world(plan.waypoints), list(plan.primitives)
-        part = self._execute(waypoints)
-        self.primitives += primitives
+            done_prims, done_wps = 0, 0
+        part = self._execute(_world(plan.waypoints[done_wps:]))
+        self.primitives += plan.primitives[done_prims:]
         return part if rollout is None else rollout.then(part)
+
+    def _observe(self):
+        t0 = time.perf_counter()
+        seen = perceive(self.spec, self.world.observe(), self.costs, self.push_rng)
+        self.times["replan_perception"] = self.times.get("replan_perception", 0.0) + (
+            time.perf_counter() - t0
+        )
+        return seen
 
     def _execute(self, waypoints) -> Rollout:
         t0 = time.perf_counter()
@@ -106,13 +131,8 @@ class _ClosedLoop:
         self.times["execute"] += time.perf_counter() - t0
         return out
 
-    def _replan(self, problem: PlanProblem):
-        """(problem, plan) from the tool's pose after a push, or None when there is none."""
-        t0 = time.perf_counter()
-        seen = perceive(self.spec, self.world.observe(), self.costs, self.push_rng)
-        self.times["replan_perception"] = self.times.get("replan_perception", 0.0) + (
-            time.perf_counter() - t0
-        )
+    def _replan(self, problem: PlanProblem, seen):
+        """(problem, plan) from the tool's pose with the maps just seen, or None."""
         pos, yaw = self.world.tool_pose()
         travel = problem.motion.travel_height_m
         again = dataclasses.replace(
@@ -124,7 +144,9 @@ class _ClosedLoop:
         plan = self.planner.plan(again, self.plan_rng)
         self.replanning_time_s += plan.planning_time_s
         if not plan.found:
-            self.warnings.append(f"re-plan after a push: {plan.status.value}; stopped there")
+            self.warnings.append(
+                f"re-plan after a push: {plan.status.value} ({plan.message}); stopped there"
+            )
             return None
         return again, plan
 
@@ -136,8 +158,8 @@ def _same_waypoints(a, b, tol: float = 1e-6) -> bool:
     )
 
 
-def _first_push(primitives) -> int | None:
-    return next((k for k, p in enumerate(primitives) if isinstance(p, Push)), None)
+def _first_push(primitives, after: int = 0) -> int | None:
+    return next((k for k, p in enumerate(primitives) if k >= after and isinstance(p, Push)), None)
 
 
 def _world(waypoints) -> list[Waypoint]:
@@ -178,6 +200,7 @@ def _run(request: TrialRequest) -> TrialResult:
             seed=request.seed,
             costs=provider,
             status=plan.status.value,
+            plan_message="" if plan.found else plan.message,
             plan_cost=plan.cost.total if plan.found else 0.0,
             object_costs=costs,
         )

@@ -4,6 +4,8 @@ from __future__ import annotations
 
 from pydantic import BaseModel, ConfigDict, Field
 
+from impact.scene.spec import START_HEIGHT_M
+
 
 class AStarConfig(BaseModel):
     """Action costs C(a), the placement penalty P(s) and the push model (cells at 1 cm)."""
@@ -29,6 +31,9 @@ class AStarConfig(BaseModel):
     proximity_m: float = Field(default=0.05, ge=0)  # the proximity penalty starts this close
     max_cell_cost: float = Field(default=9.0)  # a gripper over a cell of M' above this: invalid
     max_brush_cells: int = Field(default=12, ge=0)  # overlap with a pushable object allowed
+    # Where the start is unusable at travel height, the search begins at every free descent
+    # point within this much [m] of the nearest one (a transit is a way down, not across).
+    descent_margin_m: float = Field(default=0.05, ge=0)
 
 
 class Budget(BaseModel):
@@ -49,7 +54,9 @@ class MotionConfig(BaseModel):
     # Tried first, highest first, where the target's top reaches them: a higher hand keeps
     # the wrist and forearm 6 cm further above what stands between the tool and the base.
     raised_travel_heights_m: tuple[float, ...] = (0.10,)
-    approach_height_m: float = Field(default=0.30, gt=0)  # the start pose's height
+    approach_height_m: float = Field(default=START_HEIGHT_M, gt=0)  # the start pose's height
+    # A transit flies at least this far [m] above the fingertips' clearance of what it passes.
+    transit_clearance_m: float = Field(default=0.02, ge=0)
     min_touch_height_m: float = Field(default=0.015, gt=0)  # lowest the tool goes at the end
     touch_overshoot_m: float = Field(default=0.03, ge=0)  # last move toward the target
     # The tool yaw minus its bearing from the robot base [rad] that the arm can hold: the

@@ -46,6 +46,10 @@ VOLUME_Z_M = (-FINGERTIP_BELOW_TOOL_M, 0.135)
 FINGERS_HALF_M = (FINGERS_HALF_X_M, FINGERS_HALF_Y_M)
 FINGERS_Z_M = (-FINGERTIP_BELOW_TOOL_M, 0.05)
 MAX_GOAL_STATES = 48
+_SAMPLING_MESSAGES = {
+    "invalid_start": "the gripper at the start pose (height {z:.2f} m) meets a forbidden voxel",
+    "budget_exhausted": "no solution within the budget ({iters} iterations)",
+}
 CHILD_GRACE_S = 30.0  # how long past its time budget a solve may take before it is killed
 
 
@@ -275,7 +279,9 @@ class SamplingPlanner:
                 PlanStatus(status),
                 expansions=iters,
                 planning_time_s=elapsed,
-                message=f"{iters} iterations",
+                message=_SAMPLING_MESSAGES.get(status, "{iters} iterations").format(
+                    iters=iters, z=start[2]
+                ),
             )
         pts = np.asarray(payload)
         # Like the A* plans: end at touch height, closing in on the target.

@@ -81,13 +81,25 @@ class Push:
     kind: str = "push"
 
 
-Primitive = Move | Rotate | Push
+@dataclass(frozen=True)
+class Transit:
+    """The way down from the start: at `height_m` [m] above everything below it, from
+    `start` to the descent point `end` (metres), where the tool comes down to travel height."""
+
+    start: tuple[float, float]
+    end: tuple[float, float]
+    height_m: float
+    kind: str = "transit"
+
+
+Primitive = Transit | Move | Rotate | Push
 
 
 @dataclass(frozen=True)
 class CostTerms:
     """A plan's cost by term: Σ C(a) per primitive kind and Σ P(s) (paper Eq. 3)."""
 
+    transit: float = 0.0  # λ_m per cell flown to the descent point, λ_r per turn on the way
     move: float = 0.0
     rotate: float = 0.0
     push: float = 0.0
@@ -96,7 +108,7 @@ class CostTerms:
 
     @property
     def total(self) -> float:
-        return self.move + self.rotate + self.push + self.placement + self.path
+        return self.transit + self.move + self.rotate + self.push + self.placement + self.path
 
 
 @dataclass(frozen=True)
@@ -123,6 +135,7 @@ class PlanResult:
     expansions: int = 0
     planning_time_s: float = 0.0
     message: str = ""
+    travel_height_m: float = 0.0  # tool height [m] the 2D search planned at (A* family)
 
     @property
     def found(self) -> bool:

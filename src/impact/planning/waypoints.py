@@ -7,9 +7,16 @@ from collections.abc import Sequence
 
 import numpy as np
 
-from impact.planning.types import Move, PlanProblem, Primitive, Push, Rotate, ToolWaypoint
-
-FINGERTIP_BELOW_TOOL_M = 0.011  # the closed fingertips reach this far below the tool centre
+from impact.planning.types import (
+    Move,
+    PlanProblem,
+    Primitive,
+    Push,
+    Rotate,
+    ToolWaypoint,
+    Transit,
+)
+from impact.scene.spec import FINGERTIP_BELOW_TOOL_M
 
 
 def _short_turn(yaw: float, previous: float) -> float:
@@ -56,15 +63,27 @@ def plan_waypoints(
     goal_yaw: float,
     through: int | None = None,
 ) -> tuple[ToolWaypoint, ...]:
-    """Down from the start pose to travel height, along the primitives, down to touch.
-    With `through`, only the waypoints up to the end of primitive `through` (yaws are still
-    chosen for the whole plan, so the two agree)."""
+    """Down from the start pose to travel height (after a transit to the descent point when
+    the plan begins with one), along the primitives, down to touch. With `through`, only the
+    waypoints up to the end of primitive `through` (yaws are still chosen for the whole
+    plan, so the two agree)."""
     m = problem.motion
     z = m.travel_height_m
     x, y = problem.start.x, problem.start.y
-    rows = [(x, y, z, first_yaw)]  # (x, y, z, gripper yaw modulo π)
+    rows = []  # (x, y, z, gripper yaw modulo π)
     ends = []
+    if primitives and isinstance(primitives[0], Transit):
+        transit = primitives[0]
+        if transit.height_m > m.approach_height_m + 1e-9:
+            rows.append((x, y, transit.height_m, first_yaw))  # up first, clear of what is near
+        x, y = transit.end
+        rows.append((x, y, max(transit.height_m, m.approach_height_m), first_yaw))
+    rows.append((x, y, z, first_yaw))
+    if primitives and isinstance(primitives[0], Transit):
+        ends.append(len(rows))
     for prim in primitives:
+        if isinstance(prim, Transit):
+            continue
         if isinstance(prim, Rotate):
             rows.append((x, y, z, prim.yaw_to))
         elif isinstance(prim, Move | Push):

@@ -5,12 +5,19 @@ from __future__ import annotations
 import math
 from pathlib import Path
 
+from shapely import affinity
 from shapely.geometry import Point, box
 
 from impact.scene.assets import UnknownAssetError, get_asset
 from impact.scene.errors import SceneProblem
 from impact.scene.placement import interpenetrating_pairs, resolve_placements
-from impact.scene.spec import MAX_TARGET_REACH_M, SceneSpec
+from impact.scene.spec import (
+    FINGERTIP_BELOW_TOOL_M,
+    MAX_TARGET_REACH_M,
+    START_GRIPPER_HALF_M,
+    START_HEIGHT_M,
+    SceneSpec,
+)
 
 WORKSPACE_TOLERANCE_M = 0.001
 
@@ -93,6 +100,9 @@ def scene_problems(spec: SceneSpec, file: str, cache_dir: Path | None = None) ->
     for a, b, depth in interpenetrating_pairs(placements):
         add(b, "xy", f"overlaps '{a}' by about {depth * 1000:.0f} mm")
 
+    for name, message in _start_inside(spec, placements):
+        add(None, "start", f"the gripper at the start pose is inside '{name}': {message}")
+
     if spec.target in placements:
         tgt = placements[spec.target]
         reach = math.hypot(tgt.x, tgt.y)
@@ -104,6 +114,27 @@ def scene_problems(spec: SceneSpec, file: str, cache_dir: Path | None = None) ->
                 f"{MAX_TARGET_REACH_M} m",
             )
     return problems
+
+
+def _start_inside(spec: SceneSpec, placements) -> list[tuple[str, str]]:
+    """(object, what to change) for every object the gripper at the start pose (at
+    START_HEIGHT_M, fingertips FINGERTIP_BELOW_TOOL_M lower) stands inside: no planner
+    can leave a start that is already in collision."""
+    sx, sy, syaw = spec.start
+    hx, hy = START_GRIPPER_HALF_M
+    gripper = affinity.translate(affinity.rotate(box(-hx, -hy, hx, hy), syaw), sx, sy)
+    lowest = START_HEIGHT_M - FINGERTIP_BELOW_TOOL_M
+    out = []
+    for name, pl in placements.items():
+        if pl.top_z > lowest and gripper.intersects(pl.polygon()):
+            out.append(
+                (
+                    name,
+                    f"its top is {pl.top_z:.3f} m high, the fingertips {lowest:.3f} m; move "
+                    f"`start` at least {hy + 0.01:.2f} m clear of it (or the object away)",
+                )
+            )
+    return out
 
 
 def _support_cycle(spec: SceneSpec) -> list[str]:

@@ -4,6 +4,8 @@ from __future__ import annotations
 
 from pydantic import BaseModel, ConfigDict, Field
 
+from impact.scene.spec import START_HEIGHT_M
+
 
 class CameraConfig(BaseModel):
     """One pinhole camera looking at the table."""
@@ -40,7 +42,7 @@ class SimConfig(BaseModel):
     jitter_xy_m: float = Field(default=0.005, ge=0)  # sigma of the per-trial position jitter
     jitter_yaw_deg: float = Field(default=3.0, ge=0)  # sigma of the per-trial yaw jitter
     settle_s: float = Field(default=0.3, ge=0)  # simulated time objects settle after spawning
-    start_height_m: float = Field(default=0.30, gt=0)  # tool-centre height of the start pose
+    start_height_m: float = Field(default=START_HEIGHT_M, gt=0)  # tool-centre height at start
     tool_speed_m_s: float = Field(default=0.10, gt=0)  # speed limit of the tool centre
     yaw_rate_rad_s: float = Field(default=1.0, gt=0)  # speed limit of the tool's yaw
     tracking_tolerance_m: float = Field(default=0.02, gt=0)  # how far the command may lead
