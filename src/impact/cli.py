@@ -87,6 +87,31 @@ def scenes_check(files: Annotated[list[str], typer.Argument(help="scene names or
         raise typer.Exit(EXIT_BAD_INPUT)
 
 
+@scenes_app.command("generate")
+@handles_bad_input
+def scenes_generate(
+    family: Annotated[str, typer.Argument(help="ring, gap, wall or mixed")],
+    count: Annotated[int, typer.Option(help="how many scenes")] = 10,
+    seed: Annotated[int, typer.Option(help="scene k depends on the seed and k only")] = 0,
+    out_dir: Annotated[Path, typer.Option("--out", help="folder, created if missing")] = Path(
+        "out/scenes"
+    ),
+    knob: Annotated[
+        list[str] | None,
+        typer.Option(
+            "--knob", "-k", help="KEY=VALUE, repeatable; ranges LOW-HIGH, e.g. gap_m=0.07-0.12"
+        ),
+    ] = None,
+) -> None:
+    """Write generated scene files (docs/scene_families.md); never overwrites a differing file."""
+    from impact.scene.generate import check_out_dir, generate, parse_knob_args, write_scenes
+
+    knobs = parse_knob_args(knob or [])
+    check_out_dir(out_dir)
+    for path in write_scenes(generate(family, count, seed, **knobs), out_dir):
+        print(f"wrote {path}")
+
+
 @app.command()
 @one_line_errors(ValueError, RuntimeError)
 def costmap(

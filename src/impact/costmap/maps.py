@@ -60,6 +60,14 @@ class CostMaps:
             mine.any(axis=2), self.labels.shape[2] - np.argmax(mine[:, :, ::-1], axis=2), 0
         )
 
+    def tops_m(self, names) -> np.ndarray:
+        """(nx, ny) height [m] of the top face of the highest voxel of any of `names` per
+        cell, -inf where none of them has a voxel (what the arm above the hand may meet)."""
+        tops = np.zeros(self.grid.shape_2d, dtype=int)
+        for n in names:
+            tops = np.maximum(tops, self.column_tops(n))
+        return np.where(tops > 0, tops * self.grid.cell_m + self.grid.origin[2], -np.inf)
+
     def voxels_below(self, z_m: float) -> int:
         """How many voxels of a column lie wholly at or below height z_m [m]."""
         return max(0, int(np.floor((z_m - self.grid.origin[2]) / self.grid.cell_m + 1e-9)))

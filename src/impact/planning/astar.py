@@ -470,27 +470,41 @@ class _Search:
                 c_idx, cos_phi = contact
                 if cos_phi < self.cos_max:
                     continue
-                d = self.push_cells * cos_phi**cfg.push_gamma
-                sx, sy = round(d * ux), round(d * uy)
-                if sx == 0 and sy == 0:
-                    continue
-                nd = (dx + sx, dy + sy)
-                if self.opts.directional and self._sweep_blocked(o, (dx, dy), nd):
-                    continue
-                i2, j2 = i + sx, j + sy
-                disp2 = (*disp[:k], nd, *disp[k + 1 :])
-                if not self._push_sweep_ok(i, j, b, disp, k, (sx, sy)):
-                    continue
-                p = self.penalty(i2, j2, b, disp2)
-                if p is None:
-                    continue
-                # λ_p + λ_s M'[contact] (paper), plus λ_m per cell the tool travels: without
-                # it a 25-cell push would be a cheaper way to travel than moving.
-                travel = cfg.lambda_m * math.hypot(sx, sy)
-                c = cfg.lambda_p + cfg.lambda_s * float(o.values[c_idx]) + travel
-                pushes2 = (*pushes[:k], pushes[k] + 1, *pushes[k + 1 :])
-                action = ("push", c, p, o.name, c_idx, (ux, uy), (sx, sy), cos_phi, (dx, dy))
-                yield self.state(i2, j2, b, disp2), c + p, action, pushes2
+                for fraction in cfg.push_fractions:
+                    d = fraction * self.push_cells * cos_phi**cfg.push_gamma
+                    push = self._push(s, pushes, k, o, (ux, uy), c_idx, cos_phi, d)
+                    if push is not None:
+                        yield push
+
+    def _push(self, s, pushes, k, o, u, c_idx, cos_phi, d):
+        """The successor of pushing object k by d cells along u from state s, or None when
+        the push is refused (no motion, a sweep into what it must not touch, an invalid
+        placement on the way)."""
+        i, j, b, a = s
+        disp = self.arrangements[a]
+        cfg = self.cfg
+        ux, uy = u
+        dx, dy = disp[k]
+        sx, sy = round(d * ux), round(d * uy)
+        if sx == 0 and sy == 0:
+            return None
+        nd = (dx + sx, dy + sy)
+        if self.opts.directional and self._sweep_blocked(o, (dx, dy), nd):
+            return None
+        i2, j2 = i + sx, j + sy
+        disp2 = (*disp[:k], nd, *disp[k + 1 :])
+        if not self._push_sweep_ok(i, j, b, disp, k, (sx, sy)):
+            return None
+        p = self.penalty(i2, j2, b, disp2)
+        if p is None:
+            return None
+        # λ_p + λ_s M'[contact] (paper), plus λ_m per cell the tool travels: without it a
+        # 25-cell push would be a cheaper way to travel than moving.
+        travel = cfg.lambda_m * math.hypot(sx, sy)
+        c = cfg.lambda_p + cfg.lambda_s * float(o.values[c_idx]) + travel
+        pushes2 = (*pushes[:k], pushes[k] + 1, *pushes[k + 1 :])
+        action = ("push", c, p, o.name, c_idx, u, (sx, sy), cos_phi, (dx, dy))
+        return self.state(i2, j2, b, disp2), c + p, action, pushes2
 
     def _contact(self, k: int, ri: int, rj: int, di: int, dj: int):
         """(boundary index, cos φ) of the push contact for a tool at (ri, rj) in the object's

@@ -19,6 +19,9 @@ class AStarConfig(BaseModel):
     yaw_bins: int = Field(default=12, ge=1)  # yaw resolution over 180° (15° at 12 bins)
     max_rotate_bins: int = Field(default=3, ge=1)  # one Rotate turns at most this many bins (45°)
     push_max_m: float = Field(default=0.25, gt=0)  # D: displacement of an ideal push (25 cells)
+    # Shorter pushes the search may also try, as fractions of D (the robot may stop pushing
+    # early; the paper's model is the full D only): d = f D cos(φ)^γ for each f.
+    push_fractions: tuple[float, ...] = (0.3, 0.6, 1.0)
     push_gamma: float = Field(default=1.3, gt=0)  # γ: d = D cos(φ)^γ
     push_max_angle_deg: float = Field(default=60.0, gt=0, lt=90)  # steeper pushes are refused
     max_pushes: int = Field(default=2, ge=0)  # pushes per plan (bounds the D in the state)

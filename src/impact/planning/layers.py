@@ -19,6 +19,7 @@ from impact.costmap.maps import CostMaps
 from impact.costmap.push import boundary_cells, reverse_normals
 from impact.planning.config import AStarConfig
 from impact.planning.gripper import GripperFootprint, yaw_of_bin
+from impact.robot.occupancy import arm_meets
 
 
 @dataclass(frozen=True)
@@ -93,40 +94,21 @@ def build_layers(
         fixed |= maps.footprints[n]
         if n in low:
             fixed_low |= maps.footprints[n]
-    bearing_bin = _bearing_bins(maps)
-    # Per arm part: what of each object reaches up to it (the columns of its voxels above
-    # the part's underside, not its whole footprint: a vase's bulb is wider than its neck),
-    # and the part's kernel per bearing.
-    ii, jj = np.indices((nx, ny))
-    cell_xy = maps.grid.cell_centre_xy(ii, jj)
-    reach = np.hypot(cell_xy[..., 0], cell_xy[..., 1])
-    column_tops = {n: maps.column_tops(n) for n in maps.names}
-    arm = []
-    for part in gripper.arm_parts:
-        where = (reach >= part.reach_m[0]) & (reach < part.reach_m[1])
-        k0 = maps.voxels_below(travel_height_m + part.above_tool_m)
-        above = {n: tops > k0 for n, tops in column_tops.items()}
-        above = {n: fp for n, fp in above.items() if fp.any()}
-        if where.any() and above:
-            kernels = [gripper.arm_kernel(part, cell, b) for b in ARM_BEARINGS]
-            arm.append((above, (kernels, where)))
+    # The arm above the hand: links 1-7 of the Panda's URDF at the executor's posture
+    # (`impact.robot.occupancy`); it meets a column where the column's top is above the
+    # arm's lowest surface there, whatever the object's height.
+    all_cells = np.argwhere(np.ones((nx, ny), dtype=bool))
+    origin_xy = maps.grid.origin[:2]
 
-    def arm_overlap(layer: np.ndarray, part) -> np.ndarray:
-        """Where an arm part (its kernels per bearing and the cells whose reach it holds
-        for), trailing toward the base from each cell, meets `layer`."""
-        part_kernels, where = part
-        per_bearing = np.stack([_corr(layer, k) > 0.5 for k in part_kernels])
-        return np.take_along_axis(per_bearing, bearing_bin[None], axis=0)[0] & where
+    def arm_over(names) -> np.ndarray:
+        """(nx, ny) bool: tool cells where the arm meets one of `names`."""
+        tops = maps.tops_m(names)
+        if not np.isfinite(tops).any():
+            return np.zeros((nx, ny), dtype=bool)
+        return arm_meets(tops, origin_xy, cell, all_cells, travel_height_m).reshape(nx, ny)
 
-    arm_blocked = np.zeros((nx, ny), dtype=bool)
-    for above, part in arm:
-        # The arm may not meet a tall target either: only the gripper is meant to touch it.
-        fixed_tall = np.zeros((nx, ny), dtype=bool)
-        for n in (*fixed_obstacles, maps.target):
-            if n in above:
-                fixed_tall |= above[n]
-        if fixed_tall.any():
-            arm_blocked |= arm_overlap(fixed_tall, part)
+    # The arm may not meet a tall target either: only the gripper is meant to touch it.
+    arm_blocked = arm_over((*fixed_obstacles, maps.target))
     movable = np.zeros((nx, ny), dtype=bool)
     for n in pushable:
         movable |= maps.footprints[n]
@@ -175,11 +157,8 @@ def build_layers(
         )
         mean = tuple(_corr(vals, k) / n for k, n in zip(touching, kcount, strict=True))
         count = tuple(np.rint(_corr(fp, k)).astype(int) for k in touching)
-        hit = tuple(c > 0 for c in count)
-        for above, part in arm:
-            if name in above:
-                arm_hit = arm_overlap(above[name], part)
-                hit = tuple(h | arm_hit for h in hit)
+        arm_hit = arm_over((name,))
+        hit = tuple((c > 0) | arm_hit for c in count)
         # A placement may brush a pushable object, not stand in it: moving through an object
         # would push it in ways the search does not model; displacing it is Push's job.
         over = tuple(
@@ -254,18 +233,6 @@ def relaxed_cost_to_go(
     ).tocsr()
     dist = dijkstra(graph, directed=True, indices=source)[:n].reshape(nx, ny)
     return per_cell * dist
-
-
-ARM_BEARINGS = tuple(np.radians(np.arange(-60.0, 61.0, 10.0)))  # arm headings, 10° apart
-
-
-def _bearing_bins(maps: CostMaps) -> np.ndarray:
-    """(nx, ny) index into ARM_BEARINGS of each cell's bearing from the robot base."""
-    ii, jj = np.indices(maps.grid.shape_2d)
-    xy = maps.grid.cell_centre_xy(ii, jj)
-    bearing = np.arctan2(xy[..., 1], xy[..., 0])
-    b = np.asarray(ARM_BEARINGS)
-    return np.abs(bearing[..., None] - b).argmin(axis=-1)
 
 
 def _low_objects(maps: CostMaps, travel_height_m: float, hand_above_m: float) -> set[str]:

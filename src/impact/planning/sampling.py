@@ -27,6 +27,8 @@ from impact.planning.gripper import (
     FINGERS_HALF_Y_M,
     HAND_HALF_X_M,
     HAND_HALF_Y_M,
+    HAND_TOP_ABOVE_TOOL_M,
+    GripperFootprint,
 )
 from impact.planning.types import (
     CostTerms,
@@ -38,6 +40,7 @@ from impact.planning.types import (
     ToolWaypoint,
 )
 from impact.planning.waypoints import FINGERTIP_BELOW_TOOL_M, approach_point, touch_height_m
+from impact.robot.occupancy import arm_meets
 
 # The gripper's volume around the tool centre at yaw 0, metres (measured, see gripper.py).
 VOLUME_HALF_X_M = HAND_HALF_X_M
@@ -97,22 +100,64 @@ def _under(layer: np.ndarray, kernel: np.ndarray, centre: tuple[int, int, int]) 
     return np.where(np.abs(out) < 1e-9, 0.0, out)
 
 
+def _gripper_kernels(cell: float, yaw: float, gripper: GripperFootprint):
+    """3D kernels (and centre index) of the hand and of the fingers at `yaw` [rad]: the
+    A*'s footprints, the hand from its underside up, the fingers from their tips up to the
+    hand (the same gripper the A* checks, `planning.gripper`)."""
+    out = []
+    for fingers, (z0, z1) in (
+        (False, (gripper.hand_above_tool_m, HAND_TOP_ABOVE_TOOL_M)),
+        (True, (-FINGERTIP_BELOW_TOOL_M, gripper.hand_above_tool_m)),
+    ):
+        k2 = gripper.kernel(yaw, cell, fingers=fingers)
+        k_lo, k_hi = math.floor(z0 / cell + 1e-9), math.ceil(z1 / cell - 1e-9)
+        # Slices from min(k_lo, 0) to k_hi relative to the tool's voxel (the centre must lie
+        # in the kernel), empty below k_lo.
+        base = min(k_lo, 0)
+        k = np.zeros((*k2.shape, k_hi - base + 1))
+        k[:, :, k_lo - base :] = k2[:, :, None]
+        r = k2.shape[0] // 2
+        out.append((k, (r, r, -base)))
+    return out
+
+
+def blocked_poses(problem: PlanProblem, forbidden_names, yaw: float) -> np.ndarray:
+    """(nx, ny, nz) bool: tool positions (voxel centres) where the gripper at `yaw` meets a
+    voxel of `forbidden_names`, or the arm above it (links 1-7, `impact.robot.occupancy`)
+    meets the column of one of them or of the target, or the tool is below the table's
+    clearance. The A*'s validity at its travel height is the same test (`build_layers`)."""
+    maps = problem.maps
+    g = maps.grid
+    ids = [maps.label_names.index(n) for n in forbidden_names]
+    forbidden = np.isin(maps.labels, ids)
+    blocked = np.zeros(maps.labels.shape, dtype=bool)
+    for k, c in _gripper_kernels(g.cell_m, yaw, problem.gripper):
+        blocked |= _under(forbidden, k, c) > 0.5
+    nx, ny, nz = blocked.shape
+    tops = maps.tops_m((*forbidden_names, maps.target))
+    if np.isfinite(tops).any():
+        cells = np.argwhere(np.ones((nx, ny), dtype=bool))
+        for kz in range(nz):
+            # A tool anywhere in voxel kz: the arm is lowest with the tool at its bottom.
+            z = g.origin[2] + kz * g.cell_m
+            blocked[:, :, kz] |= arm_meets(tops, g.origin[:2], g.cell_m, cells, z).reshape(nx, ny)
+    return blocked
+
+
 def build_grids(problem: PlanProblem, opts: SamplingOptions) -> _Grids:
     maps = problem.maps
     g = maps.grid
     labels = maps.labels
     target_id = maps.label_names.index(maps.target)
-    object_ids = [maps.label_names.index(n) for n in maps.names if n != maps.target]
+    others = [n for n in maps.names if n != maps.target]
+    object_ids = [maps.label_names.index(n) for n in others]
     is_object = np.isin(labels, object_ids)
-    if opts.collision_free:
-        forbidden = is_object
-    else:
-        high = [maps.label_names.index(n) for n in maps.high_cost_objects]
-        forbidden = np.isin(labels, high)
-    k, c = _box_kernel(g.cell_m, VOLUME_HALF_X_M, VOLUME_HALF_Y_M, VOLUME_Z_M)
-    blocked = _under(forbidden, k, c) > 0.5
+    forbidden_names = others if opts.collision_free else list(maps.high_cost_objects)
+    forbidden = np.isin(labels, [maps.label_names.index(n) for n in forbidden_names])
+    blocked = blocked_poses(problem, forbidden_names, problem.start.yaw)
     k_lo = math.floor(opts.z_range_m[0] / g.cell_m)
     blocked[:, :, :k_lo] = True  # the table top and below
+    k, c = _box_kernel(g.cell_m, VOLUME_HALF_X_M, VOLUME_HALF_Y_M, VOLUME_Z_M)
     low_cost = np.where(is_object & ~forbidden, np.maximum(maps.V, 0.0), 0.0)
     cost = _under(low_cost, k, c) / k.sum()
     kf, cf = _box_kernel(g.cell_m, *FINGERS_HALF_M, FINGERS_Z_M)

@@ -7,6 +7,7 @@ from collections.abc import Sequence
 
 import numpy as np
 
+from impact.planning.gripper import FINGERTIP_BELOW_TOOL_M
 from impact.planning.types import (
     Move,
     PlanProblem,
@@ -16,7 +17,6 @@ from impact.planning.types import (
     ToolWaypoint,
     Transit,
 )
-from impact.scene.spec import FINGERTIP_BELOW_TOOL_M
 
 
 def _short_turn(yaw: float, previous: float) -> float:

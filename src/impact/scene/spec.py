@@ -16,10 +16,6 @@ DEFAULT_WORKSPACE_Y = (-0.40, 0.40)  # metres
 DEFAULT_START = (0.30, 0.0, 0.0)  # tool pose x [m], y [m], yaw [deg]
 MAX_TARGET_REACH_M = 0.78  # the Panda reaches ~0.80 m with the gripper down at table height
 START_HEIGHT_M = 0.30  # tool-centre height of the start pose (the simulator and the planners)
-# The gripper at the start pose, for the start check: hand and closed fingers' half extents
-# in the tool frame (x, y) and how far the fingertips reach below the tool centre (metres).
-START_GRIPPER_HALF_M = (0.030, 0.1025)
-FINGERTIP_BELOW_TOOL_M = 0.011
 
 
 class _Strict(BaseModel):

@@ -8,16 +8,11 @@ from pathlib import Path
 from shapely import affinity
 from shapely.geometry import Point, box
 
+from impact.robot.hand import GRIPPER
 from impact.scene.assets import UnknownAssetError, get_asset
 from impact.scene.errors import SceneProblem
 from impact.scene.placement import interpenetrating_pairs, resolve_placements
-from impact.scene.spec import (
-    FINGERTIP_BELOW_TOOL_M,
-    MAX_TARGET_REACH_M,
-    START_GRIPPER_HALF_M,
-    START_HEIGHT_M,
-    SceneSpec,
-)
+from impact.scene.spec import MAX_TARGET_REACH_M, START_HEIGHT_M, SceneSpec
 
 WORKSPACE_TOLERANCE_M = 0.001
 
@@ -118,12 +113,12 @@ def scene_problems(spec: SceneSpec, file: str, cache_dir: Path | None = None) ->
 
 def _start_inside(spec: SceneSpec, placements) -> list[tuple[str, str]]:
     """(object, what to change) for every object the gripper at the start pose (at
-    START_HEIGHT_M, fingertips FINGERTIP_BELOW_TOOL_M lower) stands inside: no planner
+    START_HEIGHT_M, the URDF's fingertips below it) stands inside: no planner
     can leave a start that is already in collision."""
     sx, sy, syaw = spec.start
-    hx, hy = START_GRIPPER_HALF_M
+    hx, hy = GRIPPER.hand_half_m
     gripper = affinity.translate(affinity.rotate(box(-hx, -hy, hx, hy), syaw), sx, sy)
-    lowest = START_HEIGHT_M - FINGERTIP_BELOW_TOOL_M
+    lowest = START_HEIGHT_M - GRIPPER.fingertips_below_tool_m
     out = []
     for name, pl in placements.items():
         if pl.top_z > lowest and gripper.intersects(pl.polygon()):

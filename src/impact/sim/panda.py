@@ -8,6 +8,7 @@ from pathlib import Path
 import numpy as np
 import pybullet_data
 
+from impact.robot.kinematics import joint7, planar_ik
 from impact.sim._pybullet import pb
 
 ARM_JOINTS = (0, 1, 2, 3, 4, 5, 6)
@@ -19,20 +20,6 @@ ARM_MAX_SPEED_RAD_S = (2.175, 2.175, 2.175, 2.175, 2.61, 2.61, 2.61)
 # A comfortable elbow-up posture with the hand pointing down; IK's null space pulls toward it.
 REST_POSE = (0.0, -0.35, 0.0, -2.3, 0.0, 1.95, math.pi / 4)
 FINGER_OPENING_M = 0.0  # each finger's travel: closed, the way the gripper reaches
-
-
-# The Panda's arm in its own vertical plane (joints 1, 3 and 5 not bending it sideways), in
-# (r, z): r the distance from the base axis, z the height; measured from the URDF's zero pose.
-_SHOULDER = np.array([0.0, 0.333])  # joint 2
-_UPPER_ARM = np.array([0.0825, 0.316])  # joint 2 -> joint 4 at q2 = 0
-_FOREARM = np.array([-0.0825, 0.384])  # joint 4 -> joint 6 at q2 = q4 = 0
-_WRIST_TO_TOOL = np.array([0.088, -0.212])  # joint 6 -> tool centre, hand pointing down
-
-
-def _joint7(bearing: float, yaw: float) -> float:
-    """Joint 7 [rad, wrapped to ±π] that gives the hand `yaw` with the arm in its plane at
-    `bearing` (joints 3 and 5 at zero, the hand pointing down)."""
-    return (bearing + math.pi / 4 - yaw + math.pi) % (2 * math.pi) - math.pi
 
 
 def gripper_down(yaw: float) -> tuple[float, float, float, float]:
@@ -72,27 +59,7 @@ class Panda:
         axis and the tool: joint 1 at the tool's bearing, joints 3 and 5 at zero, the elbow
         up, joint 6 keeping the hand pointing down and joint 7 taking the yaw. None where
         that posture cannot reach the pose within the joint limits."""
-        x, y, z = (float(v) for v in position)
-        bearing = math.atan2(y, x)
-        wrist = np.array([math.hypot(x, y), z]) - _WRIST_TO_TOOL - _SHOULDER
-        l1, l2 = np.linalg.norm(_UPPER_ARM), np.linalg.norm(_FOREARM)
-        a_u = math.atan2(_UPPER_ARM[0], _UPPER_ARM[1])
-        a_f = math.atan2(_FOREARM[0], _FOREARM[1])
-        c = (wrist @ wrist - l1 * l1 - l2 * l2) / (2 * l1 * l2)
-        if abs(c) > 1.0:
-            return None
-        gamma = math.atan2(wrist[0], wrist[1])
-        for delta in (math.acos(c), -math.acos(c)):
-            a = gamma + math.atan2(l2 * math.sin(delta), l1 + l2 * math.cos(delta))
-            q2 = a - a_u
-            q4 = delta - a_u + a_f
-            q6 = q2 - q4
-            q = np.array([bearing, q2, 0.0, q4, 0.0, q6, _joint7(bearing, yaw)])
-            if np.all(q >= np.asarray(self.lower) - 1e-9) and np.all(
-                q <= np.asarray(self.upper) + 1e-9
-            ):
-                return q
-        return None
+        return planar_ik(position, yaw, self.lower, self.upper)
 
     def solve_ik(self, position, yaw: float, iterations: int = 30) -> np.ndarray:
         """Arm joint angles [rad] that put the tool centre at position [m], pointing down:
@@ -120,7 +87,7 @@ class Panda:
         """REST_POSE turned to face the tool: the arm in the vertical plane through the base
         axis and the tool, the hand's yaw taken by joint 7 alone."""
         bearing = math.atan2(position[1], position[0])
-        q7 = min(max(_joint7(bearing, yaw), self.lower[6]), self.upper[6])
+        q7 = min(max(joint7(bearing, yaw), self.lower[6]), self.upper[6])
         return (bearing, *REST_POSE[1:6], q7)
 
     def reset_to(self, position, yaw: float) -> None:

@@ -1,0 +1,110 @@
+"""Forward kinematics of the Panda from its URDF, and the executor's closed-form planar IK.
+
+The executor holds the arm in the vertical plane through the base axis and the tool
+(`planar_ik`): joint 1 at the tool's bearing, joints 3 and 5 at zero, joints 2, 4 and 6 a
+planar chain with the elbow up and the hand pointing down, joint 7 the hand's yaw. Where the
+wrist and forearm stand then depends on the tool's position only.
+"""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Sequence
+from functools import lru_cache
+
+import numpy as np
+
+from impact.robot.urdf import BASE_LINK, panda_urdf
+
+ARM_JOINTS = tuple(f"panda_joint{i}" for i in range(1, 8))
+FINGER_JOINTS = ("panda_finger_joint1", "panda_finger_joint2")
+TOOL_LINK = "panda_grasptarget"  # between the fingertips, 0.105 m below the hand
+
+# The arm in its own vertical plane (joints 1, 3 and 5 not bending it sideways), in (r, z):
+# r the distance from the base axis, z the height; the URDF's joint origins at the zero pose
+# (tests check them against `link_transforms`). Literals, so that the executor's IK stays
+# bit-identical to what it was before it moved here.
+_SHOULDER = np.array([0.0, 0.333])  # joint 2
+_UPPER_ARM = np.array([0.0825, 0.316])  # joint 2 -> joint 4 at q2 = 0
+_FOREARM = np.array([-0.0825, 0.384])  # joint 4 -> joint 6 at q2 = q4 = 0
+_WRIST_TO_TOOL = np.array([0.088, -0.212])  # joint 6 -> tool centre, hand pointing down
+
+
+@lru_cache(maxsize=1)
+def joint_limits() -> tuple[np.ndarray, np.ndarray]:
+    """Lower and upper limits (7,) [rad] of the arm joints, from the URDF."""
+    urdf = panda_urdf()
+    joints = [urdf.joint(name) for name in ARM_JOINTS]
+    return np.array([j.lower for j in joints]), np.array([j.upper for j in joints])
+
+
+def _axis_rotation(axis: np.ndarray, angle: float) -> np.ndarray:
+    """(3, 3) rotation by angle [rad] about the unit axis (Rodrigues)."""
+    x, y, z = axis
+    c, s, v = math.cos(angle), math.sin(angle), 1.0 - math.cos(angle)
+    return np.array(
+        [
+            [c + x * x * v, x * y * v - z * s, x * z * v + y * s],
+            [y * x * v + z * s, c + y * y * v, y * z * v - x * s],
+            [z * x * v - y * s, z * y * v + x * s, c + z * z * v],
+        ]
+    )
+
+
+def link_transforms(q: Sequence[float], fingers_m: float = 0.0) -> dict[str, np.ndarray]:
+    """World transform (4, 4) of every link frame (the URDF's link frames, base at the
+    origin) for arm joints q (7,) [rad] and each finger's travel `fingers_m` [m] (0: closed)."""
+    urdf = panda_urdf()
+    values = dict(zip(ARM_JOINTS, (float(v) for v in q), strict=True))
+    values.update(dict.fromkeys(FINGER_JOINTS, float(fingers_m)))
+    frames = {BASE_LINK: np.eye(4)}
+    for joint in urdf.joints:
+        local = joint.origin.copy()
+        value = values.get(joint.name, 0.0)
+        if joint.kind in ("revolute", "continuous"):
+            local[:3, :3] = local[:3, :3] @ _axis_rotation(joint.axis, value)
+        elif joint.kind == "prismatic":
+            local[:3, 3] += local[:3, :3] @ (joint.axis * value)
+        frames[joint.child] = frames[joint.parent] @ local
+    return frames
+
+
+def joint7(bearing: float, yaw: float) -> float:
+    """Joint 7 [rad, wrapped to ±π] that gives the hand `yaw` with the arm in its plane at
+    `bearing` (joints 3 and 5 at zero, the hand pointing down)."""
+    return (bearing + math.pi / 4 - yaw + math.pi) % (2 * math.pi) - math.pi
+
+
+def planar_ik(
+    position: Sequence[float],
+    yaw: float,
+    lower: Sequence[float] | None = None,
+    upper: Sequence[float] | None = None,
+) -> np.ndarray | None:
+    """Closed-form arm joints (7,) [rad] that put the tool centre at `position` [m] pointing
+    down with its x axis at heading `yaw` [rad], the arm in the vertical plane through the
+    base axis and the tool: joint 1 at the tool's bearing, joints 3 and 5 at zero, the elbow
+    up, joint 6 keeping the hand pointing down and joint 7 taking the yaw. None where that
+    posture cannot reach the pose within the joint limits (7,) [rad], the URDF's unless
+    given."""
+    if lower is None or upper is None:
+        lower, upper = joint_limits()
+    x, y, z = (float(v) for v in position)
+    bearing = math.atan2(y, x)
+    wrist = np.array([math.hypot(x, y), z]) - _WRIST_TO_TOOL - _SHOULDER
+    l1, l2 = np.linalg.norm(_UPPER_ARM), np.linalg.norm(_FOREARM)
+    a_u = math.atan2(_UPPER_ARM[0], _UPPER_ARM[1])
+    a_f = math.atan2(_FOREARM[0], _FOREARM[1])
+    c = (wrist @ wrist - l1 * l1 - l2 * l2) / (2 * l1 * l2)
+    if abs(c) > 1.0:
+        return None
+    gamma = math.atan2(wrist[0], wrist[1])
+    for delta in (math.acos(c), -math.acos(c)):
+        a = gamma + math.atan2(l2 * math.sin(delta), l1 + l2 * math.cos(delta))
+        q2 = a - a_u
+        q4 = delta - a_u + a_f
+        q6 = q2 - q4
+        q = np.array([bearing, q2, 0.0, q4, 0.0, q6, joint7(bearing, yaw)])
+        if np.all(q >= np.asarray(lower) - 1e-9) and np.all(q <= np.asarray(upper) + 1e-9):
+            return q
+    return None

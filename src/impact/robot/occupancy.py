@@ -1,0 +1,314 @@
+"""The arm above the hand (links 1-7) as a height field around the tool, and which tool
+cells of a grid it meets.
+
+The planners see objects as columns (each fills its cells from its lowest to its highest
+voxel), so what matters of the arm is, over each x-y cell, its lowest point. The executor
+holds the arm in the vertical plane through the base axis and the tool (`planar_ik`), so
+the arm's shape depends on the tool's reach and height only: `arm_field` computes it once
+per (reach, height) at bearing 0, in the tool's radial frame (d along the line from the base
+through the tool, l across it, counter-clockwise positive, both in cells from the tool
+centre), and `arm_meets` turns it to each tool cell's bearing.
+
+How a field is derived: forward kinematics of the planar IK places each link's convex
+collision hull (the URDF's meshes, as PyBullet collides them), and `lowest_over_cells`
+gives each hull's lowest point over every cell square, exactly. PyBullet meets every hull
+1 mm (its collision margin) further out: the squares are grown by it and the heights
+lowered by it. Link 7 turns with joint 7, which is the tool's yaw: its volume swept about
+the joint-7 axis (vertical in this posture) is used, so the field does not depend on the
+yaw. The hand and fingers turn with the yaw and are `GRIPPER`'s boxes, not in the field.
+A field serves a reach bin of one cell (tools from k - 1/2 to k + 1/2 cells from the base
+axis): it is the union of the fields at both ends of the bin, because near full stretch
+planar IK changes elbow branch within a centimetre of reach (see `_arm_field`).
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+from functools import cache, lru_cache
+
+import numpy as np
+
+from impact.robot.envelope import (
+    Polytope,
+    convex_polytope,
+    highest_over_rings,
+    lowest_over_cells,
+)
+from impact.robot.field_cache import level
+from impact.robot.hand import GRIPPER, GripperBoxes
+from impact.robot.kinematics import link_transforms, planar_ik
+from impact.robot.urdf import COLLISION_MARGIN_M, panda_urdf
+
+__all__ = ["ARM_LINKS", "GRIPPER", "ArmField", "GripperBoxes", "arm_field", "arm_meets"]
+
+ARM_LINKS = tuple(f"panda_link{i}" for i in range(1, 8))
+SWEPT_LINK = "panda_link7"  # turns with the tool's yaw: taken as swept about its axis
+_PROFILE_STEP_M = 0.0005  # radial resolution of link 7's swept profile
+_MAX_PAIRS = 1 << 21  # tool cells x candidate cells per vectorised block in arm_meets
+
+
+@dataclass(frozen=True, eq=False)
+class ArmField:
+    """The arm's lowest surface over the cells around a tool at distance `reach_m` [m] from
+    the base axis and height `tool_z_m` [m], the arm in its plane at bearing 0.
+
+    Cell p is centred at (d_cells[p], l_cells[p]) * cell_m from the tool centre in the
+    radial frame (d toward the tool from the base, l counter-clockwise across); under_m[p]
+    is the absolute height [m] of the arm's lowest point anywhere over that cell's square.
+    Arrays (P,), sorted by (d, l), read-only; empty where the planar posture cannot reach
+    the tool pose (`reachable` False). `reach_m` is the centre of the bin of reaches the
+    field holds for, [reach_m - cell_m / 2, reach_m + cell_m / 2]."""
+
+    reach_m: float
+    tool_z_m: float
+    cell_m: float
+    d_cells: np.ndarray
+    l_cells: np.ndarray
+    under_m: np.ndarray
+
+    @property
+    def reachable(self) -> bool:
+        """Whether the executor's planar posture reaches some reach of this bin (the field is
+        empty otherwise; the executor then falls back to PyBullet's null-space IK, whose
+        posture this does not model)."""
+        return self.under_m.size > 0
+
+    def lowest_m(self) -> float:
+        """The arm's lowest point over the field [m] (+inf if the field is empty)."""
+        return float(self.under_m.min(initial=np.inf))
+
+
+def _quantised(value_m: float, cell_m: float) -> int:
+    """Nearest whole number of cells (halves up; the same in every caller)."""
+    return math.floor(value_m / cell_m + 0.5)
+
+
+def arm_field(reach_m: float, tool_z_m: float, cell_m: float = 0.01) -> ArmField:
+    """The arm's height field for a tool at `reach_m` [m] from the base axis and height
+    `tool_z_m` [m], on cells of `cell_m` [m], computed once per bin (cached).
+
+    The reach is rounded to the nearest multiple of the cell, and the field holds for every
+    reach in that bin (`reach_m` reports the bin's centre). The height is rounded to the
+    nearest multiple of the cell too (`tool_z_m` reports it): give heights on the cells, as
+    the arm follows the tool up and down. Empty (`reachable` False) where planar IK reaches
+    neither end of the bin; no error is raised, so that whole grids can be asked."""
+    if cell_m <= 0:
+        raise ValueError(f"cell_m must be positive, got {cell_m}")
+    return _arm_field(_quantised(reach_m, cell_m), _quantised(tool_z_m, cell_m), float(cell_m))
+
+
+def _frozen(a: np.ndarray) -> np.ndarray:
+    a = np.ascontiguousarray(a)
+    a.setflags(write=False)
+    return a
+
+
+def _arm_field(reach_cells: int, z_cells: int, cell_m: float) -> ArmField:
+    """The field of reach bin `reach_cells` at height `z_cells`: from the height's table
+    of every reach bin (`field_cache.level`, kept on disk), or computed where the bin lies
+    outside that table."""
+    fields = level(z_cells, cell_m, _computed_field)
+    field = fields.get(reach_cells)
+    return field if field is not None else _computed_field(reach_cells, z_cells, cell_m)
+
+
+def _computed_field(reach_cells: int, z_cells: int, cell_m: float) -> ArmField:
+    """The field of reach bin k = `reach_cells` (tools from k - 1/2 to k + 1/2 cells from
+    the base): the union of the fields at both ends of the bin. Within a bin the arm moves
+    by little, except where planar IK changes elbow branch: from 0.777-0.788 m of reach
+    (depending on the height) to the end of its reach (~0.80 m) it takes the solution with
+    joint 4 near 0 and the elbow some 0.16 m lower, and in the bin where it changes, the two
+    ends hold one branch each."""
+    parts = [_field_at(2 * reach_cells + end, z_cells, cell_m) for end in (-1, 1)]
+    d, lat, under = (np.concatenate(c) for c in zip(*parts, strict=True))
+    # One height per cell: the lowest of the links over it.
+    order = np.lexsort((under, lat, d))
+    d, lat, under = d[order], lat[order], under[order]
+    first = np.ones(d.size, bool)
+    first[1:] = (d[1:] != d[:-1]) | (lat[1:] != lat[:-1])
+    return ArmField(
+        reach_cells * cell_m,
+        z_cells * cell_m,
+        cell_m,
+        _frozen(d[first].astype(np.int64)),
+        _frozen(lat[first].astype(np.int64)),
+        # float32 values, so that a field read back from the disk cache is the same bits
+        _frozen(under[first].astype(np.float32).astype(np.float64)),
+    )
+
+
+@lru_cache(maxsize=256)  # bin ends shared by neighbouring bins of one height
+def _field_at(reach_halves: int, z_cells: int, cell_m: float):
+    """Cells (d, l) and heights [m] (with repeats) of links 1-7 for a tool exactly
+    `reach_halves` half cells from the base axis and `z_cells` cells high (empty arrays
+    where planar IK has no solution). Bin ends are shared by neighbouring bins: cached."""
+    reach, z = reach_halves * cell_m / 2, z_cells * cell_m
+    q = planar_ik((reach, 0.0, z), 0.0)
+    if q is None:
+        return _frozen(np.zeros(0, np.int64)), _frozen(np.zeros(0, np.int64)), _frozen(np.zeros(0))
+    frames = link_transforms(q)
+    parts = [_convex_cells(frames[link], link, reach, cell_m) for link in ARM_LINKS[:-1]]
+    parts.append(_swept_cells(frames[SWEPT_LINK], reach, cell_m))
+    d, lat, under = (np.concatenate(c) for c in zip(*parts, strict=True))
+    # PyBullet meets each hull its collision margin further out: sideways through the grown
+    # cell squares, downward here.
+    return _frozen(d), _frozen(lat), _frozen(under - COLLISION_MARGIN_M)
+
+
+def _cell_centres(lo: np.ndarray, hi: np.ndarray, reach: float, cell_m: float):
+    """Integer (d, l) cells whose centres lie in the world x-y box [lo, hi] at bearing 0,
+    and those centres (N, 2) [m]."""
+    d = np.arange(
+        math.ceil((lo[0] - reach) / cell_m - 1e-9), math.floor((hi[0] - reach) / cell_m + 1e-9) + 1
+    )
+    lat = np.arange(math.ceil(lo[1] / cell_m - 1e-9), math.floor(hi[1] / cell_m + 1e-9) + 1)
+    dd, ll = (a.ravel() for a in np.meshgrid(d, lat, indexing="ij"))
+    return dd, ll, np.column_stack([reach + dd * cell_m, ll * cell_m])
+
+
+@cache
+def _link_polytopes(link: str) -> tuple[Polytope, ...]:
+    """The link's collision hulls as polytopes in its own frame (built once)."""
+    return tuple(convex_polytope(h.vertices) for h in panda_urdf().link_hulls(link))
+
+
+def _convex_cells(frame: np.ndarray, link: str, reach: float, cell_m: float):
+    """Cells (d, l) and heights [m] of one rigid link's hulls at its world frame (4, 4)."""
+    out = [
+        lowest_over_cells(poly.moved(frame), (reach, 0.0), cell_m, COLLISION_MARGIN_M)
+        for poly in _link_polytopes(link)
+    ]
+    return tuple(np.concatenate(c) for c in zip(*out, strict=True))
+
+
+@lru_cache(maxsize=1)
+def _swept_profile() -> tuple[np.ndarray, np.ndarray]:
+    """Link 7 swept about its joint axis (its frame's z): per ring of radii
+    [i, i + 1] * _PROFILE_STEP_M from the axis, the largest z of the link in its own frame
+    (R,), and the table (R, R) of the largest over rings i..j (-inf where empty)."""
+    (poly,) = _link_polytopes(SWEPT_LINK)
+    rings = math.ceil(np.hypot(*poly.vertices[:, :2].T).max() / _PROFILE_STEP_M) + 1
+    profile = highest_over_rings(poly, _PROFILE_STEP_M, rings)
+    table = np.full((rings, rings), -np.inf)
+    for i in range(rings):
+        table[i, i:] = np.maximum.accumulate(profile[i:])
+    return profile, table
+
+
+def _swept_cells(frame: np.ndarray, reach: float, cell_m: float):
+    """Cells (d, l) and heights [m] of link 7 swept about its joint axis, which the planar
+    posture holds vertical, pointing down (the link's z grows downward)."""
+    if frame[2, 2] > -1.0 + 1e-6:
+        raise ValueError("link 7's axis is not pointing down; not the executor's posture")
+    profile, table = _swept_profile()
+    axis = frame[:2, 3]
+    outer = profile.size * _PROFILE_STEP_M + cell_m  # beyond this no cell can meet it
+    d, lat, xy = _cell_centres(axis - outer, axis + outer, reach, cell_m)
+    # Nearest and farthest points of each (grown) cell square from the axis.
+    rel = np.abs(xy - axis)
+    half = cell_m / 2 + COLLISION_MARGIN_M  # grown, as the convex links' squares
+    near = np.hypot(*np.maximum(rel - half, 0.0).T)
+    far = np.hypot(*(rel + half).T)
+    i = np.floor(near / _PROFILE_STEP_M).astype(int)
+    j = np.minimum(np.floor(far / _PROFILE_STEP_M).astype(int), profile.size - 1)
+    keep = i < profile.size
+    depth = np.full(d.size, -np.inf)
+    depth[keep] = table[i[keep], j[keep]]
+    hit = np.isfinite(depth)
+    return d[hit], lat[hit], frame[2, 3] - depth[hit]
+
+
+def _padded_table(field: ArmField, keep: np.ndarray, radius: int) -> np.ndarray:
+    """The kept cells of a field in a dense table (2R + 1, 2R + 1) of heights [m], +inf
+    elsewhere, cell (d, l) at [d + R, l + R]: R = `radius` or the field's extent if larger,
+    so that every grid offset within `radius` has an entry and needs no bounds check."""
+    d, lat, under = field.d_cells[keep], field.l_cells[keep], field.under_m[keep]
+    r = max(radius, int(np.abs(d).max()), int(np.abs(lat).max()))
+    table = np.full((2 * r + 1, 2 * r + 1), np.inf)
+    table[d + r, lat + r] = under
+    return table
+
+
+def arm_meets(
+    tops_m: np.ndarray,
+    origin_xy: tuple[float, float] | np.ndarray,
+    cell_m: float,
+    cells: np.ndarray,
+    tool_z_m: float,
+) -> np.ndarray:
+    """Whether the arm (links 1-7), with the tool at height `tool_z_m` [m] over each of the
+    tool cells `cells` (N, 2) int of a grid, comes down into what stands on the grid (N,)
+    bool.
+
+    Grid: cell (i, j) is centred at origin_xy + (i + 0.5, j + 0.5) * cell_m [m]; `tops_m`
+    (nx, ny) is the height [m] of the top of whatever stands in each column (-inf, 0 or NaN
+    where nothing does). A tool cell meets where some grid cell g has its top above the
+    arm: tops_m[g] > under_m of the field cell nearest to g's centre in the tool cell's
+    radial frame, the field being `arm_field` at the tool cell's own reach, turned to its
+    bearing atan2(y, x): (d, l) = round(R(-bearing) (g - tool)), in cells. Each grid cell is
+    looked up in the field (rather than each field cell dropped on the grid), so that a
+    turned field has no holes. Tool cells the planar posture cannot reach never meet (see
+    `ArmField.reachable`)."""
+    tops = np.nan_to_num(np.asarray(tops_m, float), nan=-np.inf)
+    cells = np.asarray(cells, dtype=np.int64).reshape(-1, 2)
+    meets = np.zeros(len(cells), bool)
+    if cells.size == 0 or tops.size == 0:
+        return meets
+    highest = tops.max()
+    origin = np.asarray(origin_xy, float) / cell_m  # the grid in cells, from the base
+    tool_xy = origin + cells + 0.5
+    reach_cells = np.floor(np.hypot(*tool_xy.T) + 0.5).astype(np.int64)
+    bearing = np.arctan2(tool_xy[:, 1], tool_xy[:, 0])
+    z_cells = _quantised(tool_z_m, cell_m)
+    for k in np.unique(reach_cells):
+        field = _arm_field(int(k), z_cells, float(cell_m))
+        keep = field.under_m < highest  # cells no top reaches cannot meet anything
+        if not keep.any():
+            continue
+        gi, gj = np.nonzero(tops > field.under_m[keep].min())
+        # Grid cells farther from the base than any kept field cell can be, from a tool
+        # within this reach bin, cannot meet it.
+        d, lat = field.d_cells[keep], field.l_cells[keep]
+        along = max(abs(k + 1.0 + d.max()), abs(k - 1.0 + d.min()))
+        near = np.hypot(*(origin[:, None] + np.stack([gi, gj]) + 0.5)) <= math.hypot(
+            along, np.abs(lat).max() + 1.0
+        )
+        gi, gj = gi[near], gj[near]
+        if gi.size == 0:
+            continue
+        group = np.flatnonzero(reach_cells == k)
+        tools = cells[group]
+        # Every grid offset (g - tool) is within this many cells, turned or not.
+        span_i = max(gi.max() - tools[:, 0].min(), tools[:, 0].max() - gi.min())
+        span_j = max(gj.max() - tools[:, 1].min(), tools[:, 1].max() - gj.min())
+        radius = math.ceil(math.hypot(span_i, span_j)) + 1
+        table = _padded_table(field, keep, radius)
+        step = max(1, _MAX_PAIRS // gi.size)
+        for start in range(0, group.size, step):
+            idx = group[start : start + step]
+            meets[idx] = _any_above(table, cells[idx], bearing[idx], gi, gj, tops[gi, gj])
+    return meets
+
+
+def _any_above(table, tools, bearing, gi, gj, top) -> np.ndarray:
+    """For tool cells (M, 2) at bearings (M,) and candidate grid cells (C,) with tops (C,):
+    whether any candidate's top is above the field's height at its (d, l) (M,); `table` is
+    `_padded_table`'s, large enough for every offset here."""
+    r = (table.shape[0] - 1) // 2
+    c, s = np.cos(bearing), np.sin(bearing)
+    ti, tj = tools[:, 0].astype(float), tools[:, 1].astype(float)
+    gi, gj = gi.astype(float), gj.astype(float)
+    # d = c (gi - ti) + s (gj - tj), l = c (gj - tj) - s (gi - ti), rounded: floor(x + 1/2),
+    # shifted by R so that the values are positive and truncation is the floor. Element by
+    # element rather than a matrix product: no BLAS threads, and the same bits everywhere.
+    d = np.multiply.outer(c, gi)
+    d += np.multiply.outer(s, gj)
+    d += (r + 0.5 - c * ti - s * tj)[:, None]
+    lat = np.multiply.outer(c, gj)
+    lat -= np.multiply.outer(s, gi)
+    lat += (r + 0.5 + s * ti - c * tj)[:, None]
+    index = d.astype(np.int64)
+    index *= table.shape[1]
+    index += lat.astype(np.int64)
+    return (top[None, :] > table.reshape(-1)[index]).any(axis=1)

@@ -1,0 +1,81 @@
+"""One robot model: the A* and the sampling planners call the same tool poses free."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+
+from impact.costmap.build import build_cost_maps
+from impact.perception.fusion import EMPTY, TABLE, LabelledVoxels
+from impact.perception.grid import VoxelGrid
+from impact.planning.astar import objects_under
+from impact.planning.config import AStarConfig
+from impact.planning.gripper import yaw_of_bin
+from impact.planning.layers import build_layers
+from impact.planning.sampling import blocked_poses
+from impact.planning.types import PlanProblem, ToolPose
+
+CELL = 0.01
+SHAPE = (65, 80, 40)  # the default workspace: x 0.20-0.85, y -0.40-0.40, z 0-0.40 m
+
+
+def workspace_maps() -> object:
+    """A target, a 0.38 m post (taller than any bundled object), a 0.14 m box and a 0.06 m
+    box, as columns on the default workspace grid (robot base at the origin)."""
+    grid = VoxelGrid((0.20, -0.40, 0.0), CELL, SHAPE)
+    names = ("target", "post", "box", "low", TABLE)
+    labels = np.full(SHAPE, EMPTY, dtype=np.int16)
+    labels[:, :, 0] = names.index(TABLE)
+    for name, (i0, i1, j0, j1), top in (
+        ("target", (45, 49, 38, 42), 10),
+        ("post", (28, 31, 46, 49), 38),
+        ("box", (36, 42, 22, 30), 14),
+        ("low", (20, 30, 56, 64), 6),
+    ):
+        labels[i0:i1, j0:j1, 1:top] = names.index(name)
+    voxels = LabelledVoxels(grid, labels, names, {n: 100 for n in names})
+    costs = {"target": -1, "post": 9, "box": 8, "low": 7}
+    return build_cost_maps(voxels, costs, "target", np.random.default_rng(0))
+
+
+@pytest.mark.parametrize("travel_cells", [4, 10])
+@pytest.mark.parametrize("yaw_bin", [0, 3, 7])
+def test_astar_and_rrt_agree_on_every_pose_at_travel_height(travel_cells, yaw_bin):
+    """Collision-free: every object is an obstacle. At the A*'s travel height and yaw, the
+    A*'s invalid placements (hand, fingers, arm) equal the RRT's blocked tool positions in
+    that voxel, wherever the hand stays on the map (the A* also refuses the map's edge)."""
+    maps = workspace_maps()
+    config = AStarConfig()
+    problem = PlanProblem(maps, ToolPose(0.3, 0.0, 0.0))
+    others = tuple(n for n in maps.names if n != maps.target)
+    travel = travel_cells * CELL
+    # As the A* plans: what stays below the fingertips is passed over, not an obstacle.
+    fixed = tuple(n for n in others if n not in objects_under(maps, travel))
+    layers = build_layers(maps, maps.M_prime, (), fixed, problem.gripper, config, travel)
+    yaw = yaw_of_bin(yaw_bin, config.yaw_bins)
+    rrt = blocked_poses(problem, others, yaw)[:, :, travel_cells]
+    astar = layers.invalid[yaw_bin]
+    r = problem.gripper.kernel(yaw, CELL).shape[0] // 2
+    inside = np.zeros(astar.shape, dtype=bool)
+    inside[r:-r, r:-r] = True
+    assert astar[inside].any() and (~astar[inside]).any()
+    assert (astar[inside] == rrt[inside]).all(), np.argwhere(inside & (astar != rrt))[:5]
+
+
+def test_the_arm_alone_blocks_beside_the_tall_post():
+    """Some poses beside the 0.38 m post are free for the hand but not for the arm: the
+    robot model, not the gripper box, decides them, and both planners see it."""
+    maps = workspace_maps()
+    problem = PlanProblem(maps, ToolPose(0.3, 0.0, 0.0))
+    others = tuple(n for n in maps.names if n != maps.target)
+    config = AStarConfig()
+    hand_only = build_layers(maps, maps.M_prime, (), ("box", "low"), problem.gripper, config)
+    full = build_layers(maps, maps.M_prime, (), others, problem.gripper, config)
+    post = maps.footprints["post"]
+    from scipy import ndimage
+
+    far_from_post = ~ndimage.binary_dilation(post, iterations=12)
+    arm_only = full.invalid[0] & ~hand_only.invalid[0] & far_from_post
+    assert arm_only.any()
+    rrt = blocked_poses(problem, others, 0.0)[:, :, 4]
+    assert rrt[arm_only].all()
