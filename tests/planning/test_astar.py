@@ -13,6 +13,7 @@ from synthetic import disc, make_maps, rect
 
 from impact.planning.astar import AStarOptions, ContactAwareAStar, _Search
 from impact.planning.config import AStarConfig
+from impact.planning.descent import start_states
 from impact.planning.layers import build_layers
 from impact.planning.types import (
     MapKind,
@@ -303,7 +304,7 @@ def test_astar_cost_equals_dijkstra_without_pushes(blocks, bins):
     others = tuple(n for n in maps.names if n != "target")
     layers = build_layers(maps, maps.M_prime, (), others, problem.gripper, config)
     search = _Search(layers, problem, CF, 0.0)
-    sources, _ = search._start_states(*maps.grid.cell_of_xy(0.05, 0.22), 0)
+    sources, _ = start_states(search, *maps.grid.cell_of_xy(0.05, 0.22), 0)
     best = min((dijkstra_cost(search, s, g0) for s, g0 in sources), default=math.inf)
     if math.isinf(best):
         assert result.status is PlanStatus.NO_PATH
@@ -399,19 +400,6 @@ def test_joint_6_housing_meets_tall_objects_on_one_side_only(side, height_cells,
     maps = make_maps(shape, objects, "target", height_cells=height_cells)
     bins = _invalid_at(maps, tool)
     assert all(bins) if blocked else not any(bins)
-
-
-def test_a_part_of_the_arm_meets_only_what_reaches_its_height():
-    """`footprint_above` keeps the columns of an object's voxels above a height: a vase-like
-    body whose upper half is a narrow neck has a small footprint up there."""
-    shape = (40, 40)
-    maps = make_maps(shape, {"target": (disc(shape, 20, 20, 6), -1)}, "target", height_cells=10)
-    neck = disc(shape, 20, 20, 2)
-    empty = maps.labels[0, 0, 5]
-    maps.labels[~neck, 6:] = empty  # above 6 cm only the neck is left
-    assert maps.footprint_above("target", 0.0).sum() == disc(shape, 20, 20, 6).sum()
-    assert (maps.footprint_above("target", 0.08) == neck).all()
-    assert not maps.footprint_above("target", 0.11).any()
 
 
 def _with_low_wall(height_cells_wall: int):

@@ -53,7 +53,7 @@ class CostMaps:
 
     def column_tops(self, name: str) -> np.ndarray:
         """(nx, ny) int: per cell, how many voxels up the object's highest one ends (0 where
-        it has none); `footprint_above` is a threshold of it."""
+        it has none)."""
         idx = self.label_names.index(name)
         mine = self.labels == idx
         return np.where(
@@ -67,15 +67,6 @@ class CostMaps:
         for n in names:
             tops = np.maximum(tops, self.column_tops(n))
         return np.where(tops > 0, tops * self.grid.cell_m + self.grid.origin[2], -np.inf)
-
-    def voxels_below(self, z_m: float) -> int:
-        """How many voxels of a column lie wholly at or below height z_m [m]."""
-        return max(0, int(np.floor((z_m - self.grid.origin[2]) / self.grid.cell_m + 1e-9)))
-
-    def footprint_above(self, name: str, z_m: float) -> np.ndarray:
-        """(nx, ny) bool: cells with a voxel of `name` reaching above height z_m [m] (what
-        a part of the arm at that height can meet; the footprint itself is all heights)."""
-        return self.column_tops(name) > self.voxels_below(z_m)
 
     @property
     def low_cost_objects(self) -> tuple[str, ...]:

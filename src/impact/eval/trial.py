@@ -54,10 +54,11 @@ RELEASE_M = 0.02  # after a push, the tool backs off this far before the scene i
 class _ClosedLoop:
     """Execute a plan; with `replan`, stop after each push, back off, observe the scene
     again and compare what the cameras see with what the plan predicted
-    (`planning.monitor.strays`): when the pushed object landed where d = D cos(φ)^γ put it
+    (`planning.monitor.strays`): when the pushed object landed where d = f D cos(φ)^γ put it
     and nothing else moved, the plan goes on; when something strayed by more than the
-    tolerance, re-plan from the tool's pose with the new maps (at most `max_pushes` times
-    in all); when no plan reaches the target from there, the robot stops. Without
+    tolerance, re-plan from the tool's pose with the new maps. At most `max_pushes` pushes
+    are checked in all (later ones run as planned); when no plan reaches the target from
+    where the tool is, the robot stops. Without
     `replan`, the whole plan runs open loop, as in the paper."""
 
     def __init__(self, world, spec, planner, costs, push_rng, plan_rng, replan: bool):
@@ -67,12 +68,11 @@ class _ClosedLoop:
         self.warnings: list[str] = []
         self.primitives: list = []
         self.replanning_time_s = 0.0
-        self.replans = 0
-        self.pushes_checked = 0
 
     def run(self, problem: PlanProblem, plan) -> Rollout:
         rollout = None
         done_prims, done_wps = 0, 0  # of the current plan, already executed
+        expected = problem.maps  # the world as the rest of the plan expects it, before a push
         checks = problem.config.max_pushes if self.replan else 0
         while checks > 0:
             k = _first_push(plan.primitives, done_prims)
@@ -95,15 +95,16 @@ class _ClosedLoop:
             part = self._execute([*_world(head[done_wps:]), release])
             rollout = part if rollout is None else rollout.then(part)
             self.primitives += plan.primitives[done_prims : k + 1]
-            done_prims, done_wps = k + 1, len(head)
+            # Going on, the tool first returns from the release point to the push's end,
+            # where the planned path continues.
+            done_prims, done_wps = k + 1, len(head) - 1
             if part.end is not ExecutionEnd.COMPLETED:
                 return rollout  # touched the target, or stopped: nothing left to re-plan
             seen = self._observe()
-            self.pushes_checked += 1
-            off = strays(problem.maps, seen.maps, push)
+            off = strays(expected, seen.maps, push)
             if not off:
+                expected = seen.maps  # the next push is checked against this world
                 continue  # the push landed as predicted: the rest of the plan still holds
-            self.replans += 1
             where = (f"'{o.name}' {o.off_m * 100:.1f} cm off (IoU {o.overlap:.2f})" for o in off)
             self.warnings.append(f"after pushing '{push.object}': {', '.join(where)}; re-planned")
             replanned = self._replan(problem, seen)
@@ -112,6 +113,7 @@ class _ClosedLoop:
                 # did not, and no plan reaches the target from here: stop rather than shove.
                 return rollout
             problem, plan = replanned
+            expected = problem.maps
             done_prims, done_wps = 0, 0
         part = self._execute(_world(plan.waypoints[done_wps:]))
         self.primitives += plan.primitives[done_prims:]

@@ -6,6 +6,8 @@ least λ_m per cell the tool advances (a Push pays λ_p + λ_s M'[contact] + λ_
 push cost plus the tool's travel, without which a long push would be a cheap way to travel).
 One class serves IMPACT and its ablations; the options say which map prices the cells,
 whether pushes exist and whether a push outcome is checked against the map (directional).
+Where the start is unusable at travel height, the search begins after a Transit
+(`planning.descent`); pushes may stop short of D (`AStarConfig.push_fractions`).
 """
 
 from __future__ import annotations
@@ -20,6 +22,7 @@ import numpy as np
 from scipy import ndimage
 
 from impact.costmap.push import SWEEP_STEP_CELLS
+from impact.planning.descent import inside_at_start_height, start_states
 from impact.planning.gripper import bin_of_yaw, yaw_of_bin
 from impact.planning.layers import SearchLayers, build_layers, relaxed_cost_to_go
 from impact.planning.types import (
@@ -141,9 +144,9 @@ class _Search:
         self._sweeps: dict = {}
         self._placements: dict = {}
         self._final_h: dict[int, list[float]] = {}
-        self._tallest_m: np.ndarray | None = None
-        self._transits: dict[tuple, tuple[float, float]] = {}  # source -> (C(transit), P)
-        self._transit_height = problem.motion.approach_height_m
+        self.tallest_cache: np.ndarray | None = None
+        self.transits: dict[tuple, tuple[float, float]] = {}  # source -> (C(transit), P)
+        self.transit_height = problem.motion.approach_height_m
         ii, jj = np.indices(layers.shape)
         self._interior = (ii > 0) & (ii < self.nx - 1) & (jj > 0) & (jj < self.ny - 1)
         lam = problem.config.lambda_m
@@ -259,10 +262,10 @@ class _Search:
         # A start from above must not already be inside something; a re-plan starts where
         # the tool is, at travel height, often touching what it just pushed.
         from_above = P.motion.approach_height_m > P.motion.travel_height_m + 1e-9
-        inside = self._inside_at_start_height(si, sj, sb) if from_above else ""
+        inside = inside_at_start_height(self, si, sj, sb) if from_above else ""
         if inside:
             return self._result(planner, PlanStatus.INVALID_START, 0, message=inside)
-        sources, why = self._start_states(si, sj, sb)
+        sources, why = start_states(self, si, sj, sb)
         if not sources:
             return self._result(planner, PlanStatus.NO_PATH, 0, message=why)
         if not any(math.isfinite(self.h[s[0] * self.ny + s[1]]) for s, _ in sources):
@@ -333,89 +336,6 @@ class _Search:
             message="every reachable placement was searched",
         )
 
-    # -- the way down ------------------------------------------------------------------
-    def _tallest(self) -> np.ndarray:
-        """(nx, ny) height [m] of the highest perceived object voxel per cell (0: none)."""
-        if self._tallest_m is None:
-            maps = self.problem.maps
-            tops = np.zeros(self.L.shape, dtype=int)
-            for n in maps.names:
-                tops = np.maximum(tops, maps.column_tops(n))
-            self._tallest_m = np.where(tops > 0, tops * maps.grid.cell_m + maps.grid.origin[2], 0)
-        return self._tallest_m
-
-    def _inside_at_start_height(self, si: int, sj: int, sb: int) -> str:
-        """Why the gripper at the start pose itself meets an object, or "" when it does not."""
-        maps, m = self.problem.maps, self.problem.motion
-        k = self.problem.gripper.kernel(yaw_of_bin(sb, self.cfg.yaw_bins), self.grid.cell_m)
-        r = k.shape[0] // 2
-        lowest = m.approach_height_m - FINGERTIP_BELOW_TOOL_M
-        for n in maps.names:
-            tops = maps.column_tops(n)
-            under = _window(tops, si, sj, r)[k]
-            if under.max() == 0:
-                continue
-            top = under.max() * self.grid.cell_m + maps.grid.origin[2]
-            if top > lowest:
-                return (
-                    f"the gripper at the start pose ({self.problem.start.x:.3f}, "
-                    f"{self.problem.start.y:.3f}, {m.approach_height_m:.2f} m) is inside "
-                    f"'{n}' (its perceived top is {top:.2f} m)"
-                )
-        return ""
-
-    def _start_states(self, si: int, sj: int, sb: int) -> tuple[list[tuple[tuple, float]], str]:
-        """The states the search begins from, with their g, or none and why. The start
-        itself when the gripper fits there at travel height; else the free descent points
-        (valid, touching nothing) within `descent_margin_m` of the nearest one, reached by
-        a transit above what stands below and priced like a Move (λ_m per cell, λ_r per 45°
-        turned on the way) plus their P(s). A transit is a way down, not across: the search
-        stays the paper's planar one, so a descent point is never chosen for being nearer
-        the target than the start's own free region."""
-        cfg, ny = self.cfg, self.ny
-        disp0 = ((0, 0),) * self.n_obj
-        if self.penalty(si, sj, sb, disp0) is not None:
-            return [(self.state(si, sj, sb, disp0), 0.0)], ""
-        table, _ = self.placements(0)
-        free = []
-        for b in range(self.L.bins):
-            ok = np.isfinite(np.asarray(table[b]).reshape(self.L.shape))
-            for o in self.L.objects:
-                ok &= ~o.hit[b]
-            ii, jj = np.nonzero(ok)
-            if len(ii):
-                free.append((b, ii, jj, np.asarray(table[b])[ii * ny + jj]))
-        if not free:
-            return [], "the gripper fits nowhere on the map at travel height"
-        d_min = min(np.hypot(ii - si, jj - sj).min() for _, ii, jj, _ in free)
-        limit = d_min + cfg.descent_margin_m / self.grid.cell_m
-        half = max(1, self.L.bins // 2)
-        sources, self._transits = [], {}
-        for b, ii, jj, p in free:
-            d = np.hypot(ii - si, jj - sj)
-            near = (d <= limit + 1e-9) & np.isfinite(self.L.heuristic[ii, jj])
-            turn = min((b - sb) % self.L.bins, (sb - b) % self.L.bins)
-            turns = math.ceil(min(turn, half) / cfg.max_rotate_bins)
-            for i, j, dd, pp in zip(ii[near], jj[near], d[near], p[near], strict=True):
-                c = cfg.lambda_m * float(dd) + cfg.lambda_r * turns
-                s = self.state(int(i), int(j), b, disp0)
-                self._transits[s] = (c, float(pp))
-                sources.append((s, c + float(pp)))
-        if not sources:
-            return [], "the target cannot be reached from the free descent points nearest the start"
-        hand_r = self.problem.gripper.kernel(0.0, self.grid.cell_m).shape[0] // 2
-        self._transit_height = self._transit_height_within(si, sj, limit + hand_r)
-        return sources, ""
-
-    def _transit_height_within(self, si: int, sj: int, radius_cells: float) -> float:
-        """Tool height [m] of a transit near (si, sj): the start height, or higher where
-        something within `radius_cells` stands taller than the fingertips would clear."""
-        m = self.problem.motion
-        ii, jj = np.indices(self.L.shape)
-        near = np.hypot(ii - si, jj - sj) <= radius_cells
-        tallest = float(self._tallest()[near].max()) if near.any() else 0.0
-        return max(m.approach_height_m, tallest + FINGERTIP_BELOW_TOOL_M + m.transit_clearance_m)
-
     def successors(self, s, pushes):
         i, j, b, a = s
         cfg = self.cfg
@@ -470,22 +390,26 @@ class _Search:
                 c_idx, cos_phi = contact
                 if cos_phi < self.cos_max:
                     continue
+                shifts = set()
                 for fraction in cfg.push_fractions:
                     d = fraction * self.push_cells * cos_phi**cfg.push_gamma
-                    push = self._push(s, pushes, k, o, (ux, uy), c_idx, cos_phi, d)
+                    shift = (round(d * ux), round(d * uy))
+                    if shift in shifts:
+                        continue  # a shorter push that rounds to the same cells
+                    shifts.add(shift)
+                    push = self._push(s, pushes, k, o, (ux, uy), c_idx, cos_phi, shift)
                     if push is not None:
                         yield push
 
-    def _push(self, s, pushes, k, o, u, c_idx, cos_phi, d):
-        """The successor of pushing object k by d cells along u from state s, or None when
-        the push is refused (no motion, a sweep into what it must not touch, an invalid
-        placement on the way)."""
+    def _push(self, s, pushes, k, o, u, c_idx, cos_phi, shift):
+        """The successor of pushing object k by `shift` cells (along the unit direction u)
+        from state s, or None when the push is refused (no motion, a sweep into what it
+        must not touch, an invalid placement on the way)."""
         i, j, b, a = s
         disp = self.arrangements[a]
         cfg = self.cfg
-        ux, uy = u
         dx, dy = disp[k]
-        sx, sy = round(d * ux), round(d * uy)
+        sx, sy = shift
         if sx == 0 and sy == 0:
             return None
         nd = (dx + sx, dy + sy)
@@ -571,12 +495,12 @@ class _Search:
         prims = []
         terms = {"transit": 0.0, "move": 0.0, "rotate": 0.0, "push": 0.0, "placement": 0.0}
         first = chain[0][0] if chain else goal
-        if first in self._transits:
-            c, p = self._transits[first]
+        if first in self.transits:
+            c, p = self.transits[first]
             terms["transit"] += c
             terms["placement"] += p
             start = (float(self.problem.start.x), float(self.problem.start.y))
-            prims.append(Transit(start, xy(first[0], first[1]), self._transit_height))
+            prims.append(Transit(start, xy(first[0], first[1]), self.transit_height))
         for prev, action, s in chain:
             kind, c, p = action[0], action[1], action[2]
             terms[kind] += c
@@ -622,14 +546,6 @@ class _Search:
             time.perf_counter() - self.t0,
             travel_height_m=self.problem.motion.travel_height_m,
         )
-
-
-def _window(a: np.ndarray, i: int, j: int, r: int) -> np.ndarray:
-    """The (2r+1, 2r+1) window of `a` centred on cell (i, j); cells off the grid are 0."""
-    ii = np.arange(i - r, i + r + 1)[:, None]
-    jj = np.arange(j - r, j + r + 1)[None, :]
-    inside = (ii >= 0) & (ii < a.shape[0]) & (jj >= 0) & (jj < a.shape[1])
-    return np.where(inside, a[np.clip(ii, 0, a.shape[0] - 1), np.clip(jj, 0, a.shape[1] - 1)], 0)
 
 
 def _shifted(shape: tuple[int, int], dx: int, dy: int) -> tuple[tuple[slice, slice], ...]:

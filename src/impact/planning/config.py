@@ -2,7 +2,7 @@
 
 from __future__ import annotations
 
-from pydantic import BaseModel, ConfigDict, Field
+from pydantic import BaseModel, ConfigDict, Field, field_validator
 
 from impact.scene.spec import START_HEIGHT_M
 
@@ -19,8 +19,8 @@ class AStarConfig(BaseModel):
     yaw_bins: int = Field(default=12, ge=1)  # yaw resolution over 180° (15° at 12 bins)
     max_rotate_bins: int = Field(default=3, ge=1)  # one Rotate turns at most this many bins (45°)
     push_max_m: float = Field(default=0.25, gt=0)  # D: displacement of an ideal push (25 cells)
-    # Shorter pushes the search may also try, as fractions of D (the robot may stop pushing
-    # early; the paper's model is the full D only): d = f D cos(φ)^γ for each f.
+    # Pushes the search tries, as fractions f of D: d = f D cos(φ)^γ (the robot may stop
+    # pushing early; the paper's model is f = 1 only). Chosen on generated tuning scenes.
     push_fractions: tuple[float, ...] = (0.3, 0.6, 1.0)
     push_gamma: float = Field(default=1.3, gt=0)  # γ: d = D cos(φ)^γ
     push_max_angle_deg: float = Field(default=60.0, gt=0, lt=90)  # steeper pushes are refused
@@ -37,6 +37,14 @@ class AStarConfig(BaseModel):
     # Where the start is unusable at travel height, the search begins at every free descent
     # point within this much [m] of the nearest one (a transit is a way down, not across).
     descent_margin_m: float = Field(default=0.05, ge=0)
+
+
+    @field_validator("push_fractions")
+    @classmethod
+    def _fractions(cls, v: tuple[float, ...]) -> tuple[float, ...]:
+        if not v or any(not 0 < f <= 1 for f in v):
+            raise ValueError(f"push fractions must be in (0, 1], at least one; got {list(v)}")
+        return tuple(sorted(set(v)))
 
 
 class Budget(BaseModel):

@@ -1,5 +1,5 @@
 """Watching a push land: does the pushed object, as the cameras now see it, stand where the
-plan predicted (paper Sec. IV-B-2's d = D cos(φ)^γ), and did nothing else move?
+plan predicted (paper Sec. IV-B-2's d = D cos(φ)^γ, here f D cos(φ)^γ), and did nothing else move?
 
 Only perceived maps are compared, never the simulator's poses: the closed loop re-plans
 when an object strays from its predicted displacement by more than a stated tolerance.

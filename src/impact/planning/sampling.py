@@ -23,10 +23,6 @@ import numpy as np
 from scipy import signal
 
 from impact.planning.gripper import (
-    FINGERS_HALF_X_M,
-    FINGERS_HALF_Y_M,
-    HAND_HALF_X_M,
-    HAND_HALF_Y_M,
     HAND_TOP_ABOVE_TOOL_M,
     GripperFootprint,
 )
@@ -42,12 +38,6 @@ from impact.planning.types import (
 from impact.planning.waypoints import FINGERTIP_BELOW_TOOL_M, approach_point, touch_height_m
 from impact.robot.occupancy import arm_meets
 
-# The gripper's volume around the tool centre at yaw 0, metres (measured, see gripper.py).
-VOLUME_HALF_X_M = HAND_HALF_X_M
-VOLUME_HALF_Y_M = HAND_HALF_Y_M
-VOLUME_Z_M = (-FINGERTIP_BELOW_TOOL_M, 0.135)
-FINGERS_HALF_M = (FINGERS_HALF_X_M, FINGERS_HALF_Y_M)
-FINGERS_Z_M = (-FINGERTIP_BELOW_TOOL_M, 0.05)
 MAX_GOAL_STATES = 48
 _SAMPLING_MESSAGES = {
     "invalid_start": "the gripper at the start pose (height {z:.2f} m) meets a forbidden voxel",
@@ -77,14 +67,6 @@ class _Grids:
     blocked: np.ndarray  # (nx, ny, nz) bool: tool pose invalid
     cost: np.ndarray  # (nx, ny, nz) float: mean voxel cost under the gripper
     goals: np.ndarray  # (K, 3) candidate goal positions, metres
-
-
-def _box_kernel(cell: float, half_x: float, half_y: float, z: tuple[float, float]):
-    """Kernel of the box around the tool centre, and the centre's index in it."""
-    rx, ry = math.ceil(half_x / cell), math.ceil(half_y / cell)
-    z_lo, z_hi = math.floor(z[0] / cell), math.ceil(z[1] / cell)
-    k = np.ones((2 * rx + 1, 2 * ry + 1, z_hi - z_lo + 1), dtype=float)
-    return k, (rx, ry, -z_lo)
 
 
 def _under(layer: np.ndarray, kernel: np.ndarray, centre: tuple[int, int, int]) -> np.ndarray:
@@ -122,10 +104,11 @@ def _gripper_kernels(cell: float, yaw: float, gripper: GripperFootprint):
 
 
 def blocked_poses(problem: PlanProblem, forbidden_names, yaw: float) -> np.ndarray:
-    """(nx, ny, nz) bool: tool positions (voxel centres) where the gripper at `yaw` meets a
-    voxel of `forbidden_names`, or the arm above it (links 1-7, `impact.robot.occupancy`)
-    meets the column of one of them or of the target, or the tool is below the table's
-    clearance. The A*'s validity at its travel height is the same test (`build_layers`)."""
+    """(nx, ny, nz) bool: tool voxels where the gripper at `yaw` meets a voxel of
+    `forbidden_names`, or where the arm above it (links 1-7, `impact.robot.occupancy`, with
+    the tool at the voxel's bottom, where the arm is lowest) meets the column of one of them
+    or of the target. The A*'s validity at its travel height is the same test
+    (`build_layers`; `tests/planning/test_one_robot_model.py`)."""
     maps = problem.maps
     g = maps.grid
     ids = [maps.label_names.index(n) for n in forbidden_names]
@@ -157,10 +140,9 @@ def build_grids(problem: PlanProblem, opts: SamplingOptions) -> _Grids:
     blocked = blocked_poses(problem, forbidden_names, problem.start.yaw)
     k_lo = math.floor(opts.z_range_m[0] / g.cell_m)
     blocked[:, :, :k_lo] = True  # the table top and below
-    k, c = _box_kernel(g.cell_m, VOLUME_HALF_X_M, VOLUME_HALF_Y_M, VOLUME_Z_M)
+    (kh, ch), (kf, cf) = _gripper_kernels(g.cell_m, problem.start.yaw, problem.gripper)
     low_cost = np.where(is_object & ~forbidden, np.maximum(maps.V, 0.0), 0.0)
-    cost = _under(low_cost, k, c) / k.sum()
-    kf, cf = _box_kernel(g.cell_m, *FINGERS_HALF_M, FINGERS_Z_M)
+    cost = (_under(low_cost, kh, ch) + _under(low_cost, kf, cf)) / (kh.sum() + kf.sum())
     touching = (_under(labels == target_id, kf, cf) > 0.5) & ~blocked
     z_top = math.floor(opts.goal_max_height_m / g.cell_m)
     touching[:, :, z_top + 1 :] = False

@@ -75,7 +75,8 @@ def plan_waypoints(
     if primitives and isinstance(primitives[0], Transit):
         transit = primitives[0]
         if transit.height_m > m.approach_height_m + 1e-9:
-            rows.append((x, y, transit.height_m, first_yaw))  # up first, clear of what is near
+            # Up first, clear of what is near, at the start's yaw: turn only once up there.
+            rows.append((x, y, transit.height_m, problem.start.yaw))
         x, y = transit.end
         rows.append((x, y, max(transit.height_m, m.approach_height_m), first_yaw))
     rows.append((x, y, z, first_yaw))

@@ -13,6 +13,7 @@ import hashlib
 import math
 import os
 import tempfile
+import zipfile
 from collections.abc import Callable
 from functools import cache, lru_cache
 from pathlib import Path
@@ -66,8 +67,8 @@ def level(z_cells: int, cell_m: float, compute: Callable) -> dict:
                     _frozen(under[a:b].astype(np.float64)),
                 )
             return out
-        except (OSError, KeyError, ValueError):
-            pass  # unreadable or from a half-written file of another version: compute again
+        except (OSError, KeyError, ValueError, EOFError, zipfile.BadZipFile):
+            pass  # unreadable or corrupted: compute it again (and replace the file)
     out = {k: compute(k, z_cells, cell_m) for k in bins}
     _write(path, out)
     return out
@@ -83,6 +84,7 @@ def _write(path: Path, fields: dict) -> None:
     """Store the fields of one height atomically; a cache that cannot be written is skipped."""
     items = [fields[k] for k in sorted(fields)]
     ends = np.cumsum([0] + [f.under_m.size for f in items])
+    tmp = None
     try:
         path.parent.mkdir(parents=True, exist_ok=True)
         fd, tmp = tempfile.mkstemp(dir=path.parent, suffix=".tmp")
@@ -96,4 +98,5 @@ def _write(path: Path, fields: dict) -> None:
             )
         os.replace(tmp, path)
     except OSError:
-        return
+        if tmp is not None:
+            Path(tmp).unlink(missing_ok=True)

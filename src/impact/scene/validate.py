@@ -15,6 +15,7 @@ from impact.scene.placement import interpenetrating_pairs, resolve_placements
 from impact.scene.spec import MAX_TARGET_REACH_M, START_HEIGHT_M, SceneSpec
 
 WORKSPACE_TOLERANCE_M = 0.001
+START_MARGIN_M = 0.01  # an object's top must stay this far below the fingertips at the start
 
 
 def scene_problems(spec: SceneSpec, file: str, cache_dir: Path | None = None) -> list[SceneProblem]:
@@ -118,14 +119,16 @@ def _start_inside(spec: SceneSpec, placements) -> list[tuple[str, str]]:
     sx, sy, syaw = spec.start
     hx, hy = GRIPPER.hand_half_m
     gripper = affinity.translate(affinity.rotate(box(-hx, -hy, hx, hy), syaw), sx, sy)
-    lowest = START_HEIGHT_M - GRIPPER.fingertips_below_tool_m
+    # One voxel (1 cm) of margin: the planners see tops up to a voxel higher than they are.
+    lowest = START_HEIGHT_M - GRIPPER.fingertips_below_tool_m - START_MARGIN_M
     out = []
     for name, pl in placements.items():
         if pl.top_z > lowest and gripper.intersects(pl.polygon()):
             out.append(
                 (
                     name,
-                    f"its top is {pl.top_z:.3f} m high, the fingertips {lowest:.3f} m; move "
+                    f"its top is {pl.top_z:.3f} m high, above {lowest:.3f} m (the fingertips "
+                    f"less {START_MARGIN_M:.2f} m); move "
                     f"`start` at least {hy + 0.01:.2f} m clear of it (or the object away)",
                 )
             )

@@ -17,10 +17,11 @@ COLOURS = ("#e41a1c", "#ffffff", "#ff7f00", "#984ea3")
 
 
 def path_of(primitives: Sequence[Mapping[str, Any]]) -> np.ndarray:
-    """(K, 2) x, y [m] through the starts and ends of a plan's Move and Push primitives."""
+    """(K, 2) x, y [m] through the starts and ends of a plan's Transit, Move and Push
+    primitives."""
     pts = []
     for p in primitives:
-        if p.get("kind") in ("move", "push"):
+        if p.get("kind") in ("transit", "move", "push"):
             if not pts:
                 pts.append(p["start"])
             pts.append(p["end"])
