@@ -55,6 +55,12 @@ METHODS: dict[str, Method] = {
             replan=True,
         ),
         Method(
+            "impact_descend",
+            CostSource.PROVIDER,
+            _astar("impact_descend", descend_anywhere=True),
+            "IMPACT that may fly above everything and descend at any free point (not in the paper)",
+        ),
+        Method(
             "astar_nodir",
             CostSource.PROVIDER,
             _astar("astar_nodir", **_NODIR),
@@ -115,7 +121,7 @@ GROUPS: dict[str, tuple[str, ...]] = {
     ),
     "ablation": ("rrt_samecost", "rrtstar_samecost", "impact_samecost"),
 }
-GROUPS["all"] = (*GROUPS["paper"], *GROUPS["ablation"], "impact_replan")
+GROUPS["all"] = (*GROUPS["paper"], *GROUPS["ablation"], "impact_replan", "impact_descend")
 
 
 def check_registry() -> None:

@@ -56,6 +56,9 @@ class AStarOptions:
     allow_push: bool = True
     directional: bool = True  # refuse pushes that drive an object into high-cost/target
     collision_free: bool = False  # every non-target object is a fixed obstacle
+    # A transit may fly above everything to any free descent point, not only the nearest
+    # ones where the start is unusable (a 3D way in; not the paper's planar planner).
+    descend_anywhere: bool = False
 
 
 class ContactAwareAStar:

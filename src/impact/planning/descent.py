@@ -58,7 +58,9 @@ def start_states(search, si: int, sj: int, sb: int) -> tuple[list[tuple[tuple, f
     region."""
     cfg, ny = search.cfg, search.ny
     disp0 = ((0, 0),) * search.n_obj
-    if search.penalty(si, sj, sb, disp0) is not None:
+    anywhere = search.opts.descend_anywhere
+    start_ok = search.penalty(si, sj, sb, disp0) is not None
+    if start_ok and not anywhere:
         return [(search.state(si, sj, sb, disp0), 0.0)], ""
     table, _ = search.placements(0)
     free = []
@@ -72,15 +74,19 @@ def start_states(search, si: int, sj: int, sb: int) -> tuple[list[tuple[tuple, f
     if not free:
         return [], "the gripper fits nowhere on the map at travel height"
     d_min = min(np.hypot(ii - si, jj - sj).min() for _, ii, jj, _ in free)
-    limit = d_min + cfg.descent_margin_m / search.grid.cell_m
+    limit = math.inf if anywhere else d_min + cfg.descent_margin_m / search.grid.cell_m
     half = max(1, search.L.bins // 2)
     sources, search.transits = [], {}
+    if start_ok:  # only with descend_anywhere: the start itself is one of the sources
+        sources.append((search.state(si, sj, sb, disp0), 0.0))
     for b, ii, jj, p in free:
         d = np.hypot(ii - si, jj - sj)
         near = (d <= limit + 1e-9) & np.isfinite(search.L.heuristic[ii, jj])
         turn = min((b - sb) % search.L.bins, (sb - b) % search.L.bins)
         turns = math.ceil(min(turn, half) / cfg.max_rotate_bins)
         for i, j, dd, pp in zip(ii[near], jj[near], d[near], p[near], strict=True):
+            if start_ok and i == si and j == sj and b == sb:
+                continue
             c = cfg.lambda_m * float(dd) + cfg.lambda_r * turns
             s = search.state(int(i), int(j), b, disp0)
             search.transits[s] = (c, float(pp))
@@ -88,8 +94,8 @@ def start_states(search, si: int, sj: int, sb: int) -> tuple[list[tuple[tuple, f
     if not sources:
         return [], "the target cannot be reached from the free descent points nearest the start"
     hand_r = search.problem.gripper.kernel(0.0, search.grid.cell_m).shape[0] // 2
-    height = transit_height_within(search, si, sj, limit + hand_r)
-    ends = np.array([(si, sj), *((s[0], s[1]) for s, _ in sources)])
+    height = transit_height_within(search, si, sj, min(limit + hand_r, 10 * max(search.L.shape)))
+    ends = np.unique(np.array([(si, sj), *((s[0], s[1]) for s, _ in sources)]), axis=0)
     search.transit_height = arm_clear_height(search, ends, height)
     return sources, ""
 
