@@ -1,10 +1,10 @@
-"""The arm's height field against the simulated Panda: rays cast straight up from the table
-at PyBullet's Panda in the executor's posture (`Panda.reset_to`) meet links 1-7 nowhere the
-field does not cover, never more than 1 cm below the field's height, and the field is not
-much larger or lower than the arm.
+"""The arm's height fields against the simulated Panda: rays cast straight up from the table
+at PyBullet's Panda in the executor's posture (`Panda.reset_to`) meet links 1-6 nowhere the
+arm field does not cover, never more than 1 cm below the field's height, and the field is
+not much larger or lower than the arm; link 7 likewise against `wrist_cells` at the yaw.
 
-Only links 1-7 answer the rays (the base, hand and fingers and the post are put in another
-collision group), so every ray reports the arm's own lowest surface above it. The post, a
+Only links 1-6 (or link 7 alone) answer the rays (the base, hand and fingers and the post
+are put in other collision groups), so every ray reports the arm's own lowest surface. The post, a
 0.40 m box beside the tool, stands where a tall object would; the rays go up to 1.2 m, so
 every surface of the arm is checked, not only those below the tallest bundled object.
 """
@@ -16,7 +16,7 @@ import math
 import numpy as np
 import pytest
 
-from impact.robot.occupancy import arm_field
+from impact.robot.occupancy import arm_field, wrist_cells
 
 CELL_M = 0.01
 TOP_M = 1.2  # rays go up to here: above the whole arm in these postures
@@ -30,10 +30,8 @@ POSES = (
     (0.4412, 5.0, 45.0),
     (0.7033, -25.0, -120.0),
 )
-ARM_LINK_INDICES = tuple(range(7))  # PyBullet link i is the child of joint i: panda_link(i+1)
-# Joint 7 angles at which the cells near the wrist are surveyed again: the field holds
-# link 7 swept about its axis, so "the arm" there is link 7 at any of its angles.
-Q7_SURVEY = tuple(np.linspace(-2.9, 2.9, 7))
+ARM_LINK_INDICES = tuple(range(6))  # PyBullet link i is the child of joint i: panda_link(i+1)
+WRIST_LINK_INDEX = 6  # panda_link7: `wrist_cells`, per yaw
 
 
 @pytest.fixture(scope="module")
@@ -44,7 +42,7 @@ def sim():
     client = pb.connect(pb.DIRECT)
     robot = Panda(client)
     for link in range(-1, pb.getNumJoints(robot.body, physicsClientId=client)):
-        group = 1 if link in ARM_LINK_INDICES else 2
+        group = 1 if link in ARM_LINK_INDICES else (4 if link == WRIST_LINK_INDEX else 2)
         pb.setCollisionFilterGroupMask(robot.body, link, group, 1, physicsClientId=client)
     shape = pb.createCollisionShape(
         pb.GEOM_BOX, halfExtents=[0.02, 0.02, 0.20], physicsClientId=client
@@ -55,8 +53,9 @@ def sim():
     pb.disconnect(client)
 
 
-def _cast(sim, xy: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-    """Rays up from the table at xy (N, 2): whether each meets links 1-7, and where (z)."""
+def _cast(sim, xy: np.ndarray, mask: int = 1, links=ARM_LINK_INDICES):
+    """Rays up from the table at xy (N, 2): whether each meets `links` (those of collision
+    group `mask`), and where (z)."""
     pb, client, robot, _ = sim
     hits = []
     for s in range(0, len(xy), 4096):
@@ -64,10 +63,10 @@ def _cast(sim, xy: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
         hits += pb.rayTestBatch(
             [[x, y, 0.0] for x, y in chunk],
             [[x, y, TOP_M] for x, y in chunk],
-            collisionFilterMask=1,
+            collisionFilterMask=mask,
             physicsClientId=client,
         )
-    arm = np.array([h[0] == robot.body and h[1] in ARM_LINK_INDICES for h in hits], bool)
+    arm = np.array([h[0] == robot.body and h[1] in links for h in hits], bool)
     return arm, np.array([h[3][2] for h in hits])
 
 
@@ -75,7 +74,7 @@ def _survey(sim, tool_z: float) -> dict:
     pb, client, robot, post = sim
     rng = np.random.default_rng(round(tool_z * 1000))
     excess_nb, excess_own, hits = [], [], 0
-    gaps, cells, missed, missed_one_yaw = [], 0, 0, 0
+    gaps, cells, missed, missed_one_yaw, wrist_excess = [], 0, 0, 0, []
     for reach, bearing_deg, turn_deg in POSES:
         b = math.radians(bearing_deg)
         yaw = b + math.radians(turn_deg)
@@ -124,13 +123,9 @@ def _survey(sim, tool_z: float) -> dict:
         for a, c in offsets:
             seen |= _cast(sim, centres + a * u + c * n)[0]
         missed_one_yaw += int((~seen).sum())
-        for q7 in Q7_SURVEY:
-            robot.reset_to(pos, b + math.pi / 4 - q7)
-            for a, c in offsets:
-                todo = np.flatnonzero(~seen)
-                seen[todo] |= _cast(sim, centres[todo] + a * u + c * n)[0]
         cells += field.under_m.size
         missed += int((~seen).sum())
+        wrist_excess += _wrist_survey(sim, pos, yaw, rng)
     return {
         "hits": hits,
         "worst_excess_within_1_cell_m": max(excess_nb),
@@ -140,7 +135,31 @@ def _survey(sim, tool_z: float) -> dict:
         "cells": cells,
         "missed_fraction": missed / cells,
         "missed_fraction_one_yaw": missed_one_yaw / cells,
+        "wrist_hits": len(wrist_excess),
+        "wrist_worst_excess_m": max(wrist_excess),
     }
+
+
+def _wrist_survey(sim, pos: np.ndarray, yaw: float, rng) -> list[float]:
+    """Rays up at link 7 alone around the tool: for each hit, how far the model's height
+    (`wrist_cells` at this yaw, within one cell of the hit) stands above it [m]."""
+    dx, dy, above = wrist_cells(yaw, CELL_M)
+    under = {(i, j): pos[2] + h for i, j, h in zip(dx, dy, above, strict=True)}
+    g = np.arange(-0.12, 0.12, 0.005)
+    xx, yy = np.meshgrid(g, g, indexing="ij")
+    xy = np.column_stack([xx.ravel(), yy.ravel()]) + rng.uniform(0, 0.005, 2)
+    tool_cell = np.floor(pos[:2] / CELL_M)
+    hit, z = _cast(sim, pos[:2] + xy, mask=4, links=(WRIST_LINK_INDEX,))
+    out = []
+    for p, hz in zip(pos[:2][None] + xy[hit], z[hit], strict=True):
+        c = np.floor(p / CELL_M) - tool_cell
+        nb = min(
+            under.get((int(c[0]) + i, int(c[1]) + j), math.inf)
+            for i in (-1, 0, 1)
+            for j in (-1, 0, 1)
+        )
+        out.append(nb - hz)
+    return out
 
 
 @pytest.fixture(scope="module")
@@ -160,13 +179,14 @@ def test_every_hit_on_the_arm_is_under_the_field(surveys, tool_z):
     # field's height there. The rest are on steep walls, where PyBullet's rays meet the
     # hulls up to ~1 mm beyond their collision margin or the arm moves within the reach bin.
     assert s["own_cell_within_2mm"] >= 0.99
+    assert s["wrist_hits"] > 300
+    assert s["wrist_worst_excess_m"] <= 0.01
 
 
 @pytest.mark.parametrize("tool_z", [0.04, 0.10, 0.25])
 def test_the_field_is_not_grossly_conservative(surveys, tool_z):
     """Over field cells whose centre ray meets the arm, the field is at most ~1 cm lower than
-    the arm (median), and hardly any field cell has no arm over it at all (link 7 taken at
-    any of its angles, as the field sweeps it)."""
+    the arm (median), and hardly any field cell has no arm over it at all."""
     s = surveys[tool_z]
     assert -0.01 <= s["median_gap_m"] <= 0.0
     assert s["missed_fraction"] <= 0.05

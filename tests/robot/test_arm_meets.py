@@ -7,7 +7,7 @@ import math
 import numpy as np
 import pytest
 
-from impact.robot.occupancy import arm_field, arm_meets
+from impact.robot.occupancy import arm_field, arm_meets, wrist_cells, wrist_meets
 
 CELL_M = 0.01
 
@@ -121,13 +121,28 @@ def test_arm_field_is_cached_per_bin_and_read_only():
         arm_field(0.5, 0.04, cell_m=0.0)
 
 
-def test_the_field_covers_the_wrist_from_a_tenth_above_the_tool():
-    """Link 7's flange sits 0.105 m above the tool: the field's lowest over the tool's own
-    cell is that, less PyBullet's 1 mm margin."""
-    for reach, z in ((0.40, 0.04), (0.60, 0.10), (0.70, 0.25)):
-        f = arm_field(reach, z)
-        (p,) = np.flatnonzero((f.d_cells == 0) & (f.l_cells == 0))
-        assert f.under_m[p] == pytest.approx(z + 0.105 - 0.001, abs=0.001)
+def test_the_wrist_sits_a_tenth_above_the_tool_and_turns_with_the_yaw():
+    """Link 7's flange sits 0.105 m above the tool: its lowest point over the tool's own
+    cell is that, less PyBullet's 1 mm margin, at every yaw. Its shape is not round: across
+    the line at 90° it is at most 4 cells either side, at 0° up to 9 (the union of yaw and
+    yaw + π, since the planners' yaws are meaningful modulo π)."""
+    for yaw in np.radians([0.0, 37.0, 90.0, 150.0]):
+        dx, dy, above = wrist_cells(float(yaw))
+        (p,) = np.flatnonzero((dx == 0) & (dy == 0))
+        assert above[p] == pytest.approx(0.105 - 0.001, abs=0.001)
+    _, dy90, _ = wrist_cells(math.pi / 2)
+    _, dy0, _ = wrist_cells(0.0)
+    assert np.abs(dy90).max() <= 4 < np.abs(dy0).max()
+
+
+def test_wrist_meets_a_post_under_it_only_when_tall_enough():
+    tops = np.full((40, 40), -np.inf)
+    tops[20, 25] = 0.30  # 5 cells to the side (+y) of the tool cell (20, 20)
+    at_0 = wrist_meets(tops, 0.01, 0.10, 0.0)
+    at_90 = wrist_meets(tops, 0.01, 0.10, math.pi / 2)
+    assert at_0[20, 20] and not at_90[20, 20]
+    tops[20, 25] = 0.19  # below the flange (0.10 + 0.104 m)
+    assert not wrist_meets(tops, 0.01, 0.10, 0.0).any()
 
 
 @pytest.mark.parametrize("tool_z", [0.04, 0.10])

@@ -18,7 +18,7 @@ from impact.robot.envelope import (
     lowest_over_cells,
 )
 from impact.robot.kinematics import link_transforms, planar_ik
-from impact.robot.occupancy import ARM_LINKS, SWEPT_LINK, _link_polytopes, _swept_cells
+from impact.robot.occupancy import ARM_LINKS, _link_polytopes
 
 
 def _reference(vertices, centre, cell, grow) -> dict[tuple[int, int], float]:
@@ -67,7 +67,7 @@ def test_the_arm_links_match_the_minkowski_construction(grow):
     changes; cell centres are offset from the reach like the fields'."""
     for reach, z in ((0.35, 0.04), (0.62, 0.10), (0.785, 0.04), (0.70, 0.25)):
         frames = link_transforms(planar_ik((reach, 0.0, z), 0.0))
-        for link in ARM_LINKS[:-1]:
+        for link in ARM_LINKS:
             (poly,) = _link_polytopes(link)
             moved = poly.moved(frames[link])
             _assert_same(
@@ -99,23 +99,3 @@ def test_the_lower_surface_of_a_cube():
     poly = convex_polytope(cube)
     xy = np.array([[0.5, 0.5], [0.0, 1.0], [1.5, 0.5]])
     assert lower_surface(poly.planes, xy).tolist() == [2.0, 2.0, math.inf]
-
-
-def test_link_7_swept_is_under_link_7_at_every_angle():
-    """The swept link 7 is never above link 7 turned to any angle about its axis (the same
-    grown squares), and at most 2 mm below the lowest of 36 such angles."""
-    reach, z = 0.55, 0.10
-    frames = link_transforms(planar_ik((reach, 0.0, z), 0.0))
-    d, lat, under = _swept_cells(frames[SWEPT_LINK], reach, 0.01)
-    swept = {(int(i), int(j)): float(v) for i, j, v in zip(d, lat, under, strict=True)}
-    lowest: dict[tuple[int, int], float] = {}
-    (poly,) = _link_polytopes(SWEPT_LINK)
-    for angle in np.linspace(0, 2 * math.pi, 36, endpoint=False):
-        turn = np.eye(4)
-        turn[:3, :3] = Rotation.from_euler("z", angle).as_matrix()
-        for key, v in _cells(
-            poly.moved(frames[SWEPT_LINK] @ turn), np.array([reach, 0.0]), 0.01, 0.001
-        ).items():
-            assert key in swept and swept[key] <= v + 1e-9
-            lowest[key] = min(lowest.get(key, math.inf), v)
-    assert max(lowest[k] - swept[k] for k in lowest) < 0.002

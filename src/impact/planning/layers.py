@@ -19,7 +19,7 @@ from impact.costmap.maps import CostMaps
 from impact.costmap.push import boundary_cells, reverse_normals
 from impact.planning.config import AStarConfig
 from impact.planning.gripper import GripperFootprint, yaw_of_bin
-from impact.robot.occupancy import arm_meets
+from impact.robot.occupancy import arm_meets, wrist_meets
 
 
 @dataclass(frozen=True)
@@ -107,8 +107,15 @@ def build_layers(
             return np.zeros((nx, ny), dtype=bool)
         return arm_meets(tops, origin_xy, cell, all_cells, travel_height_m).reshape(nx, ny)
 
+    def wrist_over(names) -> list[np.ndarray]:
+        """Per yaw bin, (nx, ny) bool: tool cells where link 7 meets one of `names`."""
+        tops = maps.tops_m(names)
+        yaws = [yaw_of_bin(b, config.yaw_bins) for b in range(config.yaw_bins)]
+        return [wrist_meets(tops, cell, travel_height_m, y) for y in yaws]
+
     # The arm may not meet a tall target either: only the gripper is meant to touch it.
     arm_blocked = arm_over((*fixed_obstacles, maps.target))
+    wrist_blocked = wrist_over((*fixed_obstacles, maps.target))
     movable = np.zeros((nx, ny), dtype=bool)
     for n in pushable:
         movable |= maps.footprints[n]
@@ -131,7 +138,7 @@ def build_layers(
         blocked = (_corr((fixed & ~fixed_low) | over_max_static, k) > 0.5) | (
             _corr(fixed_low, kf) > 0.5
         )
-        invalid.append(off_map | arm_blocked | blocked)
+        invalid.append(off_map | arm_blocked | wrist_blocked[b] | blocked)
         base_mean.append(_corr(static_values, k) / n_k)
         if dist_fixed is not None and config.proximity_m > 0:
             nearest = ndimage.grey_erosion(dist_fixed, footprint=k, mode="nearest")
@@ -158,7 +165,8 @@ def build_layers(
         mean = tuple(_corr(vals, k) / n for k, n in zip(touching, kcount, strict=True))
         count = tuple(np.rint(_corr(fp, k)).astype(int) for k in touching)
         arm_hit = arm_over((name,))
-        hit = tuple((c > 0) | arm_hit for c in count)
+        wrist_hit = wrist_over((name,))
+        hit = tuple((c > 0) | arm_hit | w for c, w in zip(count, wrist_hit, strict=True))
         # A placement may brush a pushable object, not stand in it: moving through an object
         # would push it in ways the search does not model; displacing it is Push's job.
         over = tuple(

@@ -36,7 +36,7 @@ from impact.planning.types import (
     ToolWaypoint,
 )
 from impact.planning.waypoints import FINGERTIP_BELOW_TOOL_M, approach_point, touch_height_m
-from impact.robot.occupancy import arm_meets
+from impact.robot.occupancy import arm_meets, wrist_meets
 
 MAX_GOAL_STATES = 48
 _SAMPLING_MESSAGES = {
@@ -124,6 +124,7 @@ def blocked_poses(problem: PlanProblem, forbidden_names, yaw: float) -> np.ndarr
             # A tool anywhere in voxel kz: the arm is lowest with the tool at its bottom.
             z = g.origin[2] + kz * g.cell_m
             blocked[:, :, kz] |= arm_meets(tops, g.origin[:2], g.cell_m, cells, z).reshape(nx, ny)
+            blocked[:, :, kz] |= wrist_meets(tops, g.cell_m, z, yaw)
     return blocked
 
 

@@ -9,8 +9,7 @@ Over a whole cell square the lowest point is the lowest vertex of the polytope c
 cell's vertical prism, and those vertices are of three kinds: the polytope's own vertices
 inside the prism, its edges crossing the prism's sides, and the prism's vertical edges
 (the cell corners) meeting its lower surface. `lowest_over_cells` takes the lowest of all
-three per cell: exact, and no convex hull to rebuild per pose. `highest_over_rings` does
-the same for a polytope swept about a vertical axis (a link that turns with the yaw).
+three per cell: exact, and no convex hull to rebuild per pose.
 """
 
 from __future__ import annotations
@@ -249,54 +248,3 @@ def lowest_over_cells(
     np.minimum.at(lowest.reshape(-1), flat, np.tile(points[:, 2], 4))  # a view of `lowest`
     a, b = np.nonzero(np.isfinite(lowest))
     return a + a0, b + b0, lowest[a, b]
-
-
-def highest_over_rings(poly: Polytope, step_m: float, rings: int) -> np.ndarray:
-    """The polytope's highest point (largest z) [m] within each ring of radii
-    [i, i + 1] * step_m about the z axis (rings,), -inf where it has none: the profile of
-    the polytope swept about that axis. Exact: the highest point of the polytope cut by a
-    ring is one of its vertices in the ring, a point where an edge crosses a ring's circle,
-    or a point where a facet facing up is highest on a circle (the circle's point along the
-    facet's downhill direction, or any point of it for a flat facet), inside the facet."""
-    v = poly.vertices
-    radius = np.arange(rings + 1) * step_m  # the rings' circles
-    found = [(np.hypot(v[:, 0], v[:, 1]), v[:, 2])]
-    # Edges crossing circles: |p + t (q - p)|^2 = R^2 in x-y, t in [0, 1].
-    p, q = v[poly.edges[:, 0]], v[poly.edges[:, 1]]
-    e = q - p
-    a = (e[:, :2] ** 2).sum(axis=1)[:, None]
-    b = 2 * (p[:, :2] * e[:, :2]).sum(axis=1)[:, None]
-    c = (p[:, :2] ** 2).sum(axis=1)[:, None] - radius[None, :] ** 2
-    disc = b * b - 4 * a * c
-    for sign in (-1.0, 1.0):
-        with np.errstate(invalid="ignore", divide="ignore"):
-            t = (-b + sign * np.sqrt(disc)) / (2 * a)
-        hit = (disc >= 0) & (a > 0) & (t >= 0) & (t <= 1)
-        edge, circle = np.nonzero(hit)
-        found.append((radius[circle], p[edge, 2] + t[hit] * e[edge, 2]))
-    # Facets facing up, highest on each circle.
-    n, d = poly.planes.normals, poly.planes.offsets
-    up = np.flatnonzero(n[:, 2] > _STEEP)
-    slope = np.hypot(n[up, 0], n[up, 1])
-    direction = np.where(
-        (slope > 1e-12)[:, None], -n[up, :2] / np.maximum(slope, 1e-300)[:, None], [1.0, 0.0]
-    )
-    xy = direction[:, None, :] * radius[None, :, None]  # (U, R + 1, 2)
-    tri = v[poly.faces[up]][:, :, :2]  # (U, 3, 2)
-    edge_vec = np.roll(tri, -1, axis=1) - tri
-    rel = xy[:, :, None, :] - tri[:, None, :, :]  # (U, R + 1, 3, 2)
-    side = edge_vec[:, None, :, 0] * rel[..., 1] - edge_vec[:, None, :, 1] * rel[..., 0]
-    side /= np.maximum(np.hypot(edge_vec[..., 0], edge_vec[..., 1]), 1e-300)[:, None, :]
-    inside = (side >= -_ON_M).all(axis=2) | (side <= _ON_M).all(axis=2)
-    face, circle = np.nonzero(inside)
-    f = up[face]
-    z = (d[f] - (n[f, :2] * xy[face, circle]).sum(axis=1)) / n[f, 2]
-    found.append((radius[circle], z))
-    rho, z = (np.concatenate(x) for x in zip(*found, strict=True))
-    # A point on a circle belongs to the rings on both sides of it.
-    profile = np.full(rings, -np.inf)
-    for ring in (np.floor(rho / step_m - 1e-9), np.floor(rho / step_m + 1e-9)):
-        k = ring.astype(np.int64)
-        ok = (k >= 0) & (k < rings)
-        np.maximum.at(profile, k[ok], z[ok])
-    return profile

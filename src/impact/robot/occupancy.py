@@ -1,5 +1,5 @@
-"""The arm above the hand (links 1-7) as a height field around the tool, and which tool
-cells of a grid it meets.
+"""The arm above the hand (links 1-6, and link 7 with the yaw) as height fields around the
+tool, and which tool cells of a grid they meet.
 
 The planners see objects as columns (each fills its cells from its lowest to its highest
 voxel), so what matters of the arm is, over each x-y cell, its lowest point. The executor
@@ -13,9 +13,11 @@ How a field is derived: forward kinematics of the planar IK places each link's c
 collision hull (the URDF's meshes, as PyBullet collides them), and `lowest_over_cells`
 gives each hull's lowest point over every cell square, exactly. PyBullet meets every hull
 1 mm (its collision margin) further out: the squares are grown by it and the heights
-lowered by it. Link 7 turns with joint 7, which is the tool's yaw: its volume swept about
-the joint-7 axis (vertical in this posture) is used, so the field does not depend on the
-yaw. The hand and fingers turn with the yaw and are `GRIPPER`'s boxes, not in the field.
+lowered by it. Link 7 turns with joint 7, which takes the tool's yaw: it is fixed to the
+hand, so its shape around the tool depends on the yaw only, and it is `wrist_cells` /
+`wrist_meets` per yaw (an earlier revision swept it about its axis, a disc 19 cm across
+that closed 14 cm gaps the real wrist passes). The hand and fingers are
+`impact.robot.hand.GRIPPER`'s boxes.
 A field serves a reach bin of one cell (tools from k - 1/2 to k + 1/2 cells from the base
 axis): it is the union of the fields at both ends of the bin, because near full stretch
 planar IK changes elbow branch within a centimetre of reach (see `_arm_field`).
@@ -32,18 +34,16 @@ import numpy as np
 from impact.robot.envelope import (
     Polytope,
     convex_polytope,
-    highest_over_rings,
     lowest_over_cells,
 )
 from impact.robot.field_cache import level
-from impact.robot.hand import GRIPPER, GripperBoxes
-from impact.robot.kinematics import link_transforms, planar_ik
+from impact.robot.kinematics import joint7, link_transforms, planar_ik
 from impact.robot.urdf import COLLISION_MARGIN_M, panda_urdf
 
-__all__ = ["ARM_LINKS", "GRIPPER", "ArmField", "GripperBoxes", "arm_field", "arm_meets"]
+__all__ = ["ARM_LINKS", "ArmField", "arm_field", "arm_meets", "wrist_cells", "wrist_meets"]
 
-ARM_LINKS = tuple(f"panda_link{i}" for i in range(1, 8))
-SWEPT_LINK = "panda_link7"  # turns with the tool's yaw: taken as swept about its axis
+ARM_LINKS = tuple(f"panda_link{i}" for i in range(1, 7))  # posed by the tool's position alone
+WRIST_LINK = "panda_link7"  # turns with the hand: its shape around the tool is the yaw's
 _PROFILE_STEP_M = 0.0005  # radial resolution of link 7's swept profile
 _MAX_PAIRS = 1 << 21  # tool cells x candidate cells per vectorised block in arm_meets
 
@@ -148,8 +148,7 @@ def _field_at(reach_halves: int, z_cells: int, cell_m: float):
     if q is None:
         return _frozen(np.zeros(0, np.int64)), _frozen(np.zeros(0, np.int64)), _frozen(np.zeros(0))
     frames = link_transforms(q)
-    parts = [_convex_cells(frames[link], link, reach, cell_m) for link in ARM_LINKS[:-1]]
-    parts.append(_swept_cells(frames[SWEPT_LINK], reach, cell_m))
+    parts = [_convex_cells(frames[link], link, reach, cell_m) for link in ARM_LINKS]
     d, lat, under = (np.concatenate(c) for c in zip(*parts, strict=True))
     # PyBullet meets each hull its collision margin further out: sideways through the grown
     # cell squares, downward here.
@@ -182,41 +181,56 @@ def _convex_cells(frame: np.ndarray, link: str, reach: float, cell_m: float):
     return tuple(np.concatenate(c) for c in zip(*out, strict=True))
 
 
-@lru_cache(maxsize=1)
-def _swept_profile() -> tuple[np.ndarray, np.ndarray]:
-    """Link 7 swept about its joint axis (its frame's z): per ring of radii
-    [i, i + 1] * _PROFILE_STEP_M from the axis, the largest z of the link in its own frame
-    (R,), and the table (R, R) of the largest over rings i..j (-inf where empty)."""
-    (poly,) = _link_polytopes(SWEPT_LINK)
-    rings = math.ceil(np.hypot(*poly.vertices[:, :2].T).max() / _PROFILE_STEP_M) + 1
-    profile = highest_over_rings(poly, _PROFILE_STEP_M, rings)
-    table = np.full((rings, rings), -np.inf)
-    for i in range(rings):
-        table[i, i:] = np.maximum.accumulate(profile[i:])
-    return profile, table
+# A tool pose the planar posture reaches, at which link 7 is surveyed around the tool: its
+# shape there depends on the tool's yaw only (link 7 is fixed to the hand).
+_WRIST_SURVEY_POSE = (0.55, 0.10)  # reach [m], tool height [m]
 
 
-def _swept_cells(frame: np.ndarray, reach: float, cell_m: float):
-    """Cells (d, l) and heights [m] of link 7 swept about its joint axis, which the planar
-    posture holds vertical, pointing down (the link's z grows downward)."""
-    if frame[2, 2] > -1.0 + 1e-6:
-        raise ValueError("link 7's axis is not pointing down; not the executor's posture")
-    profile, table = _swept_profile()
-    axis = frame[:2, 3]
-    outer = profile.size * _PROFILE_STEP_M + cell_m  # beyond this no cell can meet it
-    d, lat, xy = _cell_centres(axis - outer, axis + outer, reach, cell_m)
-    # Nearest and farthest points of each (grown) cell square from the axis.
-    rel = np.abs(xy - axis)
-    half = cell_m / 2 + COLLISION_MARGIN_M  # grown, as the convex links' squares
-    near = np.hypot(*np.maximum(rel - half, 0.0).T)
-    far = np.hypot(*(rel + half).T)
-    i = np.floor(near / _PROFILE_STEP_M).astype(int)
-    j = np.minimum(np.floor(far / _PROFILE_STEP_M).astype(int), profile.size - 1)
-    keep = i < profile.size
-    depth = np.full(d.size, -np.inf)
-    depth[keep] = table[i[keep], j[keep]]
-    hit = np.isfinite(depth)
-    return d[hit], lat[hit], frame[2, 3] - depth[hit]
+@lru_cache(maxsize=256)
+def wrist_cells(yaw_rad: float, cell_m: float = 0.01) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """Link 7 (the wrist flange, which turns with the hand) around a tool whose gripper yaw
+    is `yaw_rad` [rad] modulo π: world-aligned cell offsets dx, dy (P,) int from the tool
+    cell and the link's lowest point over each, as a height above the tool [m] (P,). The
+    gripper is symmetric under a half turn but link 7 is not, and the planners' yaws are
+    meaningful modulo π, so this is the union of link 7 at yaw and at yaw + π."""
+    reach, z = _WRIST_SURVEY_POSE
+    parts = []
+    base = planar_ik((reach, 0.0, z), 0.0)
+    for turn in (0.0, math.pi):
+        q = np.array(base, dtype=float)
+        # Joint 7 beyond its limits too: the shape around the tool is what is wanted here.
+        q[6] = joint7(0.0, yaw_rad + turn)
+        frame = link_transforms(q)[WRIST_LINK]
+        parts.append(_convex_cells(frame, WRIST_LINK, reach, cell_m))
+    d, lat, under = (np.concatenate(c) for c in zip(*parts, strict=True))
+    order = np.lexsort((under, lat, d))
+    d, lat, under = d[order], lat[order], under[order]
+    first = np.ones(d.size, bool)
+    first[1:] = (d[1:] != d[:-1]) | (lat[1:] != lat[:-1])
+    above = (under[first] - COLLISION_MARGIN_M - z).astype(np.float32).astype(np.float64)
+    return _frozen(d[first]), _frozen(lat[first]), _frozen(above)
+
+
+def wrist_meets(tops_m: np.ndarray, cell_m: float, tool_z_m: float, yaw_rad: float) -> np.ndarray:
+    """(nx, ny) bool: tool cells of a grid where link 7, with the tool at height `tool_z_m`
+    [m] and gripper yaw `yaw_rad` [rad] (modulo π), comes down into a column of `tops_m`
+    (nx, ny) heights [m] (-inf where empty); off-grid cells never meet."""
+    tops = np.nan_to_num(np.asarray(tops_m, float), nan=-np.inf)
+    nx, ny = tops.shape
+    meets = np.zeros((nx, ny), bool)
+    dx, dy, above = wrist_cells(float(yaw_rad), float(cell_m))
+    reach = tops > -np.inf
+    if not reach.any():
+        return meets
+    highest = tops.max()
+    for i, j, h in zip(dx, dy, above, strict=True):
+        level = tool_z_m + h
+        if level >= highest:
+            continue
+        # tool cell c meets where tops[c + (i, j)] > level
+        src = tops[max(0, i) : nx + min(0, i), max(0, j) : ny + min(0, j)] > level
+        meets[max(0, -i) : nx - max(0, i), max(0, -j) : ny - max(0, j)] |= src
+    return meets
 
 
 def _padded_table(field: ArmField, keep: np.ndarray, radius: int) -> np.ndarray:
