@@ -314,12 +314,12 @@ def test_astar_cost_equals_dijkstra_without_pushes(blocks, bins):
 
 
 def test_tall_objects_also_block_the_wrist():
-    """The forearm trails 0.10 m above the tool: a gap the hand fits through sideways stops
-    it only when the objects on either side are tall enough to meet the forearm."""
-    narrow = {  # 10 cells: wider than the hand's thin side (7), narrower than the wrist (11)
+    """Link 7 sits 0.104 m above the tool: a gap the hand fits through sideways stops it
+    only when the objects on either side are tall enough to meet link 7."""
+    narrow = {  # 8 cells: wider than the hand's thin side (7), narrower than link 7 (9)
         "target": (disc(N, 52, 40, 3), -1),
-        "left": (rect(N, 25, 33, 0, 35), 9),
-        "right": (rect(N, 25, 33, 45, 80), 9),
+        "left": (rect(N, 25, 33, 0, 36), 9),
+        "right": (rect(N, 25, 33, 44, 80), 9),
     }
     short = make_maps(N, narrow, "target", height_cells=8)
     tall = make_maps(N, narrow, "target", height_cells=20)
