@@ -14,14 +14,13 @@ import statistics
 import sys
 
 import numpy as np
+from seed_maps import seed0_maps
 
 from impact.eval.methods import METHODS, CostSource, resolve_methods
-from impact.eval.pipeline import perceive, reference_costs
 from impact.eval.provenance import provenance
 from impact.planning.sampling import SamplingOptions, SamplingPlanner
 from impact.planning.types import PlanProblem, ToolPose
-from impact.scene.loader import bundled_scene_names, load_scene
-from impact.sim.world import World
+from impact.scene.loader import bundled_scene_names
 
 
 def main() -> int:
@@ -33,15 +32,7 @@ def main() -> int:
     methods = resolve_methods(args.methods)
     records = []
     for name in args.scenes.split(","):
-        spec = load_scene(name)
-        with World.create(spec, seed=0) as world:
-            obs = world.observe()
-        ref = reference_costs(spec)
-        zero = {n: (-1 if n == spec.target else 0) for n in ref}
-        maps = {}
-        for source, costs in ((CostSource.PROVIDER, ref), (CostSource.ZERO, zero)):
-            maps[source] = perceive(spec, obs, costs, np.random.default_rng(0)).maps
-        maps[CostSource.NONE] = maps[CostSource.ZERO]
+        spec, maps = seed0_maps(name)
         start = ToolPose(spec.start[0], spec.start[1], np.radians(spec.start[2]))
         jobs = [(m, METHODS[m].make_planner(), METHODS[m].costs) for m in methods]
         jobs.append(

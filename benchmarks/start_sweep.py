@@ -15,14 +15,13 @@ import math
 import sys
 
 import numpy as np
+from seed_maps import seed0_maps
 
-from impact.eval.methods import METHODS, CostSource, resolve_methods
-from impact.eval.pipeline import perceive, reference_costs
+from impact.eval.methods import METHODS, resolve_methods
 from impact.eval.provenance import provenance
 from impact.planning.types import PlanProblem, ToolPose
-from impact.scene.loader import bundled_scene_names, load_scene
+from impact.scene.loader import bundled_scene_names
 from impact.scene.validate import scene_problems
-from impact.sim.world import World
 
 XS = (0.21, 0.30, 0.45, 0.60, 0.75, 0.84)  # metres, inside the default workspace
 YS = (-0.39, -0.20, 0.0, 0.20, 0.39)
@@ -38,15 +37,7 @@ def main() -> int:
     counts: dict[str, collections.Counter] = {m: collections.Counter() for m in methods}
     refused = accepted = 0
     for name in args.scenes.split(","):
-        spec = load_scene(name)
-        with World.create(spec, seed=0) as world:
-            obs = world.observe()
-        ref = reference_costs(spec)
-        zero = {n: (-1 if n == spec.target else 0) for n in ref}
-        maps = {
-            CostSource.PROVIDER: perceive(spec, obs, ref, np.random.default_rng(0)).maps,
-            CostSource.NONE: perceive(spec, obs, zero, np.random.default_rng(0)).maps,
-        }
+        spec, maps = seed0_maps(name)
         for x in XS:
             for y in YS:
                 for yaw in YAWS:

@@ -147,7 +147,6 @@ class _Search:
         self._sweeps: dict = {}
         self._placements: dict = {}
         self._final_h: dict[int, list[float]] = {}
-        self.tallest_cache: np.ndarray | None = None
         self.transits: dict[tuple, tuple[float, float]] = {}  # source -> (C(transit), P)
         self.transit_height = problem.motion.approach_height_m
         ii, jj = np.indices(layers.shape)

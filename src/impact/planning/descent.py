@@ -17,14 +17,6 @@ from impact.planning.gripper import FINGERTIP_BELOW_TOOL_M, yaw_of_bin
 from impact.robot.occupancy import arm_meets
 
 
-def tallest_m(search) -> np.ndarray:
-    """(nx, ny) height [m] of the highest perceived object voxel per cell (0: none)."""
-    if search.tallest_cache is None:
-        maps = search.problem.maps
-        search.tallest_cache = np.maximum(maps.tops_m(maps.names), 0.0)
-    return search.tallest_cache
-
-
 def inside_at_start_height(search, si: int, sj: int, sb: int) -> str:
     """Why the gripper at the start pose itself meets an object, or "" when it does not."""
     maps, m = search.problem.maps, search.problem.motion
@@ -94,18 +86,18 @@ def start_states(search, si: int, sj: int, sb: int) -> tuple[list[tuple[tuple, f
     if not sources:
         return [], "the target cannot be reached from the free descent points nearest the start"
     hand_r = search.problem.gripper.kernel(0.0, search.grid.cell_m).shape[0] // 2
-    height = transit_height_within(search, si, sj, min(limit + hand_r, 10 * max(search.L.shape)))
+    tops = search.problem.maps.tops_m(search.problem.maps.names)
+    height = transit_height_within(search, tops, si, sj, limit + hand_r)
     ends = np.unique(np.array([(si, sj), *((s[0], s[1]) for s, _ in sources)]), axis=0)
-    search.transit_height = arm_clear_height(search, ends, height)
+    search.transit_height = arm_clear_height(search, tops, ends, height)
     return sources, ""
 
 
-def arm_clear_height(search, cells: np.ndarray, height: float) -> float:
-    """The lowest height [m] from `height` up, in steps of a cell, at which the arm
-    above the tool (`robot.occupancy`) meets nothing standing on the map with the tool
-    over any of `cells` (the two ends of every transit; transits are short); at most
-    0.2 m above the tallest object."""
-    tops = search.problem.maps.tops_m(search.problem.maps.names)
+def arm_clear_height(search, tops: np.ndarray, cells: np.ndarray, height: float) -> float:
+    """The lowest height [m] from `height` up, in steps of a cell, at which links 1-6
+    (`robot.occupancy`) meet none of the columns `tops` (nx, ny) [m] with the tool over any
+    of `cells` (the two ends of every transit); at most 0.2 m above the tallest object.
+    Link 7 sits 0.10 m above the tool, so at transit height it clears what the hand does."""
     if not np.isfinite(tops).any():
         return height
     cell, origin = search.grid.cell_m, search.grid.origin[:2]
@@ -115,13 +107,16 @@ def arm_clear_height(search, cells: np.ndarray, height: float) -> float:
     return height
 
 
-def transit_height_within(search, si: int, sj: int, radius_cells: float) -> float:
-    """Tool height [m] of a transit near (si, sj): the start height, or higher where
-    something within `radius_cells` stands taller than the fingertips would clear."""
+def transit_height_within(
+    search, tops: np.ndarray, si: int, sj: int, radius_cells: float
+) -> float:
+    """Tool height [m] of a transit near (si, sj): the start height, or higher where a
+    column of `tops` (nx, ny) [m] within `radius_cells` (inf: anywhere) stands taller than
+    the fingertips would clear."""
     m = search.problem.motion
     ii, jj = np.indices(search.L.shape)
     near = np.hypot(ii - si, jj - sj) <= radius_cells
-    tallest = float(tallest_m(search)[near].max()) if near.any() else 0.0
+    tallest = float(np.maximum(tops[near], 0.0).max()) if near.any() else 0.0
     return max(m.approach_height_m, tallest + FINGERTIP_BELOW_TOOL_M + m.transit_clearance_m)
 
 

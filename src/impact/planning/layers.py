@@ -94,9 +94,9 @@ def build_layers(
         fixed |= maps.footprints[n]
         if n in low:
             fixed_low |= maps.footprints[n]
-    # The arm above the hand: links 1-7 of the Panda's URDF at the executor's posture
-    # (`impact.robot.occupancy`); it meets a column where the column's top is above the
-    # arm's lowest surface there, whatever the object's height.
+    # The arm above the hand (`impact.robot.occupancy`, from the Panda's URDF): links 1-6
+    # at the executor's posture, and link 7 turned with each yaw bin; they meet a column
+    # where its top is above their lowest surface there, whatever the object's height.
     all_cells = np.argwhere(np.ones((nx, ny), dtype=bool))
     origin_xy = maps.grid.origin[:2]
 

@@ -72,15 +72,15 @@ def plan_waypoints(
     x, y = problem.start.x, problem.start.y
     rows = []  # (x, y, z, gripper yaw modulo π)
     ends = []
-    if primitives and isinstance(primitives[0], Transit):
-        transit = primitives[0]
+    transit = primitives[0] if primitives and isinstance(primitives[0], Transit) else None
+    if transit is not None:
         if transit.height_m > m.approach_height_m + 1e-9:
             # Up first, clear of what is near, at the start's yaw: turn only once up there.
             rows.append((x, y, transit.height_m, problem.start.yaw))
         x, y = transit.end
         rows.append((x, y, max(transit.height_m, m.approach_height_m), first_yaw))
     rows.append((x, y, z, first_yaw))
-    if primitives and isinstance(primitives[0], Transit):
+    if transit is not None:
         ends.append(len(rows))
     for prim in primitives:
         if isinstance(prim, Transit):

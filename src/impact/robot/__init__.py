@@ -9,5 +9,6 @@ origin, x forward, y left, z up, table top z = 0; metres and radians.
 - `kinematics`: `link_transforms(q)`, `planar_ik(position, yaw)` (the executor's posture);
 - `envelope`: the lower surface of a convex polytope over a horizontal square;
 - `hand`: `GRIPPER`, the hand and closed fingers as boxes in the tool frame;
-- `occupancy`: `arm_field(reach, tool_z)` (links 1-7 as a height field) and `arm_meets`.
+- `occupancy`: `arm_field(reach, tool_z)` (links 1-6 as a height field), `arm_meets`, and
+  link 7 per yaw (`wrist_cells`, `wrist_meets`).
 """

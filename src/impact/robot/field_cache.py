@@ -32,12 +32,12 @@ def cache_dir() -> Path:
 @cache
 def model_key() -> str:
     """16 hex digits of a sha256 over this package's source and the Panda's files."""
-    from impact.robot.urdf import panda_urdf, pybullet_data_file
+    from impact.robot.urdf import PANDA_URDF, panda_urdf, shipped_data_file
 
     h = hashlib.sha256()
     for path in sorted(Path(__file__).parent.glob("*.py")):
         h.update(path.name.encode() + path.read_bytes())
-    urdf = pybullet_data_file("franka_panda/panda.urdf")
+    urdf = shipped_data_file(PANDA_URDF)
     h.update(urdf.read_bytes())
     for hull in panda_urdf().hulls:
         h.update(hull.link.encode() + np.ascontiguousarray(hull.vertices).tobytes())

@@ -140,7 +140,7 @@ def _computed_field(reach_cells: int, z_cells: int, cell_m: float) -> ArmField:
 
 @lru_cache(maxsize=256)  # bin ends shared by neighbouring bins of one height
 def _field_at(reach_halves: int, z_cells: int, cell_m: float):
-    """Cells (d, l) and heights [m] (with repeats) of links 1-7 for a tool exactly
+    """Cells (d, l) and heights [m] (with repeats) of links 1-6 for a tool exactly
     `reach_halves` half cells from the base axis and `z_cells` cells high (empty arrays
     where planar IK has no solution). Bin ends are shared by neighbouring bins: cached."""
     reach, z = reach_halves * cell_m / 2, z_cells * cell_m
@@ -251,7 +251,7 @@ def arm_meets(
     cells: np.ndarray,
     tool_z_m: float,
 ) -> np.ndarray:
-    """Whether the arm (links 1-7), with the tool at height `tool_z_m` [m] over each of the
+    """Whether the arm (links 1-6), with the tool at height `tool_z_m` [m] over each of the
     tool cells `cells` (N, 2) int of a grid, comes down into what stands on the grid (N,)
     bool.
 

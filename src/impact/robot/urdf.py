@@ -27,8 +27,9 @@ BASE_LINK = "panda_link0"
 COLLISION_MARGIN_M = 0.001
 
 
-def pybullet_data_file(name: str) -> Path:
-    """A file of the installed pybullet_data package, by its path inside the package."""
+def shipped_data_file(name: str) -> Path:
+    """A file shipped in the installed pybullet_data package, by its path inside it (found
+    without importing anything of PyBullet, which only `sim/` does)."""
     spec = importlib.util.find_spec("pybullet_data")
     if spec is None or not spec.submodule_search_locations:
         raise FileNotFoundError("pybullet_data is not installed; reinstall pybullet")
@@ -168,7 +169,7 @@ def _hull(link: str, urdf: Path, collision: ET.Element) -> Hull:
 @lru_cache(maxsize=1)
 def panda_urdf() -> Urdf:
     """The parsed Panda URDF with its collision hulls (parsed and loaded once)."""
-    path = pybullet_data_file(PANDA_URDF)
+    path = shipped_data_file(PANDA_URDF)
     root = ET.parse(path).getroot()
     joints = _parent_first([_joint(e) for e in root.iter("joint")])
     hulls = tuple(

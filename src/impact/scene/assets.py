@@ -20,7 +20,7 @@ from pathlib import Path
 import numpy as np
 import trimesh
 
-from impact.robot.urdf import pybullet_data_file  # data only: PyBullet is never loaded
+from impact.robot.urdf import shipped_data_file  # reads the data package, loads no physics
 from impact.scene import asset_cache
 from impact.scene.meshes import (
     PROCEDURAL,
@@ -183,19 +183,19 @@ _CATALOGUE: dict[str, AssetSpec] = {s.key: s for s in (
 
 def _mug() -> Geometry:
     """pybullet_data's mug: its visual, an open-topped shell and its five handle hulls."""
-    visual = read_obj_objects(pybullet_data_file("objects/mug.obj"))
+    visual = read_obj_objects(shipped_data_file("objects/mug.obj"))
     shell = revolved_shell(
         [(0.0395, 0.0), (0.041, 0.0015), (0.041, 0.100)], [(0.0326, 0.0086), (0.0326, 0.100)]
     )
     # The first object of mug_col.obj is the body's solid hull, which would close the top.
-    handle = read_obj_objects(pybullet_data_file("objects/mug_col.obj"))[1:]
+    handle = read_obj_objects(shipped_data_file("objects/mug_col.obj"))[1:]
     parts = shell.collision + tuple(convex_part(m.vertices) for m in handle)
     return Geometry(tuple(visual), parts, (1.0,) * len(parts))
 
 
 def _toy_bear() -> Geometry:
     """pybullet_data's teddy: its 15 V-HACD hulls, turned z-up into its sitting pose."""
-    hulls = read_obj_objects(pybullet_data_file("teddy2_VHACD_CHs.obj"))
+    hulls = read_obj_objects(shipped_data_file("teddy2_VHACD_CHs.obj"))
     # Y-up to z-up, then the bear's own resting lean (33 deg back, 2.3 deg sideways, found by
     # letting it settle in PyBullet), so that it stands still in its upright object frame.
     sitting = trimesh.transformations.euler_matrix(np.radians(90.0 + 33.0), np.radians(-2.3), 0.0)

@@ -1,0 +1,31 @@
+"""The maps the planning benchmarks plan on: one scene observed at seed 0 from its start.
+
+Methods with provider costs get the scene's reference costs; the collision-free and
+same-cost rows get zeros (the collision-free ones forbid every object anyway).
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+from impact.costmap.maps import CostMaps
+from impact.eval.methods import CostSource
+from impact.eval.pipeline import perceive, reference_costs
+from impact.scene.loader import load_scene
+from impact.scene.spec import SceneSpec
+from impact.sim.world import World
+
+
+def seed0_maps(scene: str) -> tuple[SceneSpec, dict[CostSource, CostMaps]]:
+    """The scene and its 1 cm maps per cost source, from the simulated cameras at seed 0."""
+    spec = load_scene(scene)
+    with World.create(spec, seed=0) as world:
+        obs = world.observe()
+    ref = reference_costs(spec)
+    zero = {n: (-1 if n == spec.target else 0) for n in ref}
+    maps = {
+        CostSource.PROVIDER: perceive(spec, obs, ref, np.random.default_rng(0)).maps,
+        CostSource.ZERO: perceive(spec, obs, zero, np.random.default_rng(0)).maps,
+    }
+    maps[CostSource.NONE] = maps[CostSource.ZERO]
+    return spec, maps
