@@ -11,11 +11,19 @@ import typer
 from rich.console import Console
 from rich.table import Table
 
-from impact.errors import EXIT_BAD_INPUT, EXIT_FAILED, EXIT_OK, InputError, one_line_errors
+from impact.errors import (
+    EXIT_BAD_INPUT,
+    EXIT_FAILED,
+    EXIT_OK,
+    InputError,
+    one_line_errors,
+)
 from impact.eval.bench_commands import register as register_bench
+from impact.outputs import output_dir
 from impact.semantics.commands import register as register_semantics
 
 DEFAULT_DEMO_SCENE = "walled_cup"
+VOXEL_RANGE_M = (0.002, 0.05)  # `costmap --voxel`: finer costs minutes and GBs; coarser blurs
 
 app = typer.Typer(
     add_completion=False,
@@ -50,19 +58,23 @@ def scenes_list() -> None:
 @handles_bad_input
 def scenes_show(name: Annotated[str, typer.Argument(help="bundled name or YAML path")]) -> None:
     """A scene's objects, costs and roles."""
+    from rich.text import Text
+
     from impact.scene.assets import get_asset
     from impact.scene.loader import load_scene
 
     spec = load_scene(name)
-    out.print(f"[bold]{spec.name}[/bold]: {spec.description}")
+    # Scene text is printed literally (Text, markup=False): `[/bold]` in a label is text.
+    out.print(Text.assemble((spec.name, "bold"), ": ", spec.description))
     columns = ("object", "asset", "label", "x [m]", "y [m]", "yaw [deg]", "on", "ref. cost", "role")
     table = Table(*columns)
+    table.columns[2].overflow = "fold"  # a long label wraps whole, never cut with "…"
     for o in spec.objects:
         role = "target" if o.name == spec.target else ("unsafe" if o.name in spec.unsafe else "")
         table.add_row(
             o.name,
             o.asset,
-            spec.label_of(o.name, get_asset(o.asset).label),
+            Text(spec.label_of(o.name, get_asset(o.asset).label)),
             f"{o.xy[0]:.3f}",
             f"{o.xy[1]:.3f}",
             f"{o.yaw:g}",
@@ -78,12 +90,19 @@ def scenes_show(name: Annotated[str, typer.Argument(help="bundled name or YAML p
 @scenes_app.command("check")
 def scenes_check(files: Annotated[list[str], typer.Argument(help="scene names or files")]) -> None:
     """Print nothing but problems, one a line; exit 2 when there are any."""
+    from impact.scene.errors import literal
     from impact.scene.loader import check_scene
 
-    problems = [p for f in files for p in check_scene(f)]
-    for p in problems:
-        print(p)
-    if problems:
+    failed = False
+    for f in files:  # each file on its own: one file's problems never hide another's
+        try:
+            problems = [str(p) for p in check_scene(f)]
+        except Exception as exc:  # a bug, not the file's fault: still one line, and go on
+            problems = [f"{literal(f)}: cannot be checked ({type(exc).__name__}: {exc})"]
+        for line in problems:
+            print(line)
+        failed = failed or bool(problems)
+    if failed:
         raise typer.Exit(EXIT_BAD_INPUT)
 
 
@@ -134,9 +153,11 @@ def costmap(
 
     if costs != "reference":
         raise InputError(f"--costs {costs!r}: only 'reference' exists so far")
-    if voxel <= 0:
-        raise InputError(f"--voxel must be positive, got {voxel}")
+    low, high = VOXEL_RANGE_M
+    if not low <= voxel <= high:  # NaN fails this too
+        raise InputError(f"--voxel {voxel:g}: must be {low:g}-{high:g} m")
     spec = load_scene(scene)
+    output_dir(out_dir)
     with World.create(spec, seed=seed) as world:
         obs = world.observe()
     rng = np.random.default_rng(seed)
@@ -163,25 +184,38 @@ def plan(
     ),
     seed: Annotated[int, typer.Option(min=0, help="trial seed")] = 0,
     as_json: Annotated[bool, typer.Option("--json", help="print one TrialResult object")] = False,
+    time_limit: Annotated[
+        float,
+        typer.Option(
+            "--time-limit",
+            metavar="SECONDS",
+            help="wall-clock seconds the trial may take; then it is stopped (ended=time_limit)",
+        ),
+    ] = 600.0,
 ) -> None:
     """Plan and execute one trial in PyBullet and print its metrics."""
+    from impact.eval.deadline import check_time_limit, run_trial_limited
     from impact.eval.methods import resolve_methods
-    from impact.eval.result import TrialRequest
-    from impact.eval.trial import run_trial
+    from impact.eval.result import WALL_CLOCK_LIMIT, TrialRequest
     from impact.scene.loader import load_scene
     from impact.semantics.providers import make_provider
 
+    check_time_limit(time_limit, "--time-limit")
     ids = resolve_methods(method, "--method")
     if len(ids) != 1:
         raise InputError(f"--method {method!r}: name one method, not a group")
     (method_id,) = ids
     load_scene(scene)  # bad scene files fail here, with one line
     make_provider(costs)  # a bad --costs or a missing key fails here, exit 2
-    result = run_trial(TrialRequest(scene=scene, method=method_id, seed=seed, costs=costs))
+    request = TrialRequest(scene=scene, method=method_id, seed=seed, costs=costs)
+    result = run_trial_limited(request, time_limit)
     if as_json:
         print(result.model_dump_json())
     else:
-        table = Table("metric", "value", title=f"{result.scene} / {result.method} / seed {seed}")
+        from rich.text import Text
+
+        title = Text(f"{result.scene} / {result.method} / seed {seed}")  # literal, no markup
+        table = Table("metric", "value", title=title)
         rows = [
             ("plan", f"{result.status} in {result.planning_time_s:.2f} s"),
             ("ended", result.ended.value),
@@ -196,6 +230,8 @@ def plan(
         out.print(table)
         if result.error:
             typer.echo(f"error: {result.error}", err=True)
+    if result.status == WALL_CLOCK_LIMIT:
+        typer.echo(f"error: {result.plan_message}", err=True)
     if result.status != "found" or result.error:
         raise typer.Exit(EXIT_FAILED)
 
@@ -210,8 +246,10 @@ def demo(
 ) -> None:
     """The main job: offline costs, IMPACT vs collision-free A* on a bundled scene."""
     from impact.eval.demo import run_demo
+    from impact.scene.loader import load_scene
 
-    run_demo(scene, out_dir, seed, gui, out)
+    load_scene(scene)
+    run_demo(scene, output_dir(out_dir), seed, gui, out)
 
 
 def _click_exceptions():

@@ -34,3 +34,4 @@ def one_line_errors(*failures: type[BaseException]) -> Callable[[F], F]:
         return wrapper  # type: ignore[return-value]
 
     return decorate
+

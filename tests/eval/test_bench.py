@@ -19,10 +19,17 @@ from pathlib import Path
 import pytest
 
 from impact.errors import InputError
-from impact.eval.bench import BenchSpec, plan_trials
+from impact.eval.bench import BenchSpec, plan_trials, run_bench
 from impact.eval.executors import FAIL_ENV
 from impact.eval.report import TABLE_COLUMNS
-from impact.eval.result import TrialEnd
+from impact.eval.result import (
+    WALL_CLOCK_LIMIT,
+    TrialEnd,
+    TrialRequest,
+    TrialResult,
+    error_result,
+    time_limit_result,
+)
 from impact.eval.store import DB_NAME, ResultStore
 from impact.scene.loader import library_dir
 
@@ -298,3 +305,138 @@ def test_the_config_hash_follows_what_decides_a_result(tmp_path: Path):
     assert hashes(scenes=(str(edited),)) != base
     with pytest.raises(InputError, match="two different scenes are named 'pitcher_mug'"):
         plan_trials(BenchSpec(scenes=("pitcher_mug", str(edited)), methods="impact"))
+
+
+def test_a_hung_trial_is_stopped_at_the_time_limit_and_the_run_goes_on(tmp_path: Path):
+    """Issue 12, defect 1: a trial that never returned stalled the bench for good. Seed 0
+    hangs in C code (IMPACT_BENCH_FAIL ...:hang); with one worker, seed 1 runs only once
+    seed 0 has been stopped."""
+    out = tmp_path / "hung"
+    fail = "pitcher_mug:cf_astar:0:hang,pitcher_mug:cf_astar:1"
+    args = ["bench", "--scenes", "pitcher_mug", "--methods", "cf_astar", "--trials", "2"]
+    args += ["--workers", "1", "--quiet", "--trial-time-limit", "1", "--out", str(out)]
+    res = impact(*args, env={FAIL_ENV: fail}, timeout=120)
+    assert res.returncode == 0, res.stderr
+    assert "time limit in pitcher_mug:cf_astar:0: wall-clock limit of 1 s reached" in res.stderr
+    assert "ran 2 trial(s) (1 error(s)), 1 at the time limit" in res.stderr
+    with ResultStore(out / DB_NAME, create=False) as store:
+        stored = {t.key.seed: t.result for t in store.trials()}
+        (run,) = store.runs()
+    assert stored[0].ended is TrialEnd.TIME_LIMIT and stored[0].status == WALL_CLOCK_LIMIT
+    assert stored[0].plan_message == "wall-clock limit of 1 s reached"
+    assert stored[0].error is None and not stored[0].success
+    assert stored[1].ended is TrialEnd.ERROR
+    assert run.status == "finished" and run.arguments["trial_time_limit_s"] == 1.0
+    md = (out / "table.md").read_text()
+    line = next(x for x in md.splitlines() if "`cf_astar`" in x)
+    cells = [c.strip() for c in line.strip("|").split("|")]
+    assert cells[3:5] == ["2", "1"] and cells[9].startswith("0.00% [")  # both failures
+    assert "1 trial(s) stopped at the wall-clock limit" in md
+
+
+class CannedExecutor:
+    """Runs nothing: answers each request with `answer(request)`, in this process."""
+
+    name, workers = "canned", 1
+
+    def __init__(self, answer):
+        self.answer, self.seeds = answer, []
+
+    def run(self, requests):
+        for r in requests:
+            self.seeds.append(r.seed)
+            yield r, self.answer(r)
+
+    def close(self, abort: bool = False) -> None:
+        pass
+
+
+def finished(request: TrialRequest) -> TrialResult:
+    return TrialResult(
+        scene=request.scene,
+        method=request.method,
+        seed=request.seed,
+        status="found",
+        ended=TrialEnd.REACHED,
+        reach_target=True,
+        success=True,
+    )
+
+
+def test_retry_errors_runs_error_and_wall_clock_limited_trials_again(tmp_path: Path):
+    spec = BenchSpec(scenes=("pitcher_mug",), methods="cf_astar", trials=3, out=tmp_path)
+
+    def first(r: TrialRequest) -> TrialResult:
+        if r.seed == 0:
+            return time_limit_result(r, 600)
+        return error_result(r, "RuntimeError: boom") if r.seed == 1 else finished(r)
+
+    summary = run_bench(spec, executor_factory=lambda: CannedExecutor(first))
+    assert (summary.ran, summary.errors, summary.time_limited) == (3, 1, 1)
+    plain = CannedExecutor(finished)
+    assert run_bench(spec, executor_factory=lambda: plain).ran == 0  # both are data
+    retry = CannedExecutor(finished)
+    spec = BenchSpec(**(spec.__dict__ | {"retry_errors": True}))
+    summary = run_bench(spec, executor_factory=lambda: retry)
+    assert sorted(retry.seeds) == [0, 1] and summary.skipped == 1
+    with ResultStore(tmp_path / DB_NAME, create=False) as store:
+        assert all(t.result.ended is TrialEnd.REACHED for t in store.trials())
+        assert store.error_keys() == store.time_limited_keys() == set()
+
+
+def session(sid: int) -> dict[int, int]:
+    """Live (not zombie) processes of session `sid`: pid -> parent pid."""
+    out = {}
+    for stat in Path("/proc").glob("[0-9]*/stat"):
+        with contextlib.suppress(OSError, ValueError):
+            text = stat.read_text()
+            state, ppid, _, session_id = text[text.rindex(")") + 2 :].split()[:4]
+            if int(session_id) == sid and state != "Z":
+                out[int(stat.parent.name)] = int(ppid)
+    return out
+
+
+def trial_processes(bench: int) -> list[int]:
+    """The bench's grandchildren: trials forked by its pool workers."""
+    tree = session(bench)
+    return [pid for pid, parent in tree.items() if tree.get(parent) == bench]
+
+
+def described(pid: int) -> str:
+    with contextlib.suppress(OSError):
+        return f"{pid}: " + Path(f"/proc/{pid}/cmdline").read_text().replace("\0", " ")[:120]
+    return f"{pid}: gone"
+
+
+@pytest.mark.skipif(not Path("/proc/self/stat").exists(), reason="reads /proc (Linux)")
+@pytest.mark.parametrize("how", ["ctrl-c", "sigkill"])
+def test_stopping_a_bench_during_a_hung_trial_leaves_no_process_behind(tmp_path: Path, how: str):
+    """The hung trial runs in a child of a pool worker and never runs Python again; Ctrl-C
+    (SIGINT to the whole process group) or SIGKILL of the bench must still end it."""
+    args = ["bench", "--scenes", "pitcher_mug", "--methods", "cf_astar", "--trials", "1"]
+    args += ["--workers", "1", "--quiet", "--out", str(tmp_path / "run")]
+    proc = subprocess.Popen(
+        [sys.executable, "-c", APP, *args],
+        stdout=subprocess.DEVNULL,
+        stderr=subprocess.DEVNULL,
+        start_new_session=True,
+        env={**os.environ, FAIL_ENV: "pitcher_mug:cf_astar:0:hang"},
+    )
+    try:
+        deadline = time.monotonic() + 120
+        while not trial_processes(proc.pid) and time.monotonic() < deadline:
+            time.sleep(0.1)
+        assert trial_processes(proc.pid), "the hung trial never started"
+        if how == "ctrl-c":
+            os.killpg(proc.pid, signal.SIGINT)
+            assert proc.wait(timeout=60) == 130
+        else:
+            os.kill(proc.pid, signal.SIGKILL)
+            proc.wait(timeout=30)
+        deadline = time.monotonic() + 30
+        while session(proc.pid) and time.monotonic() < deadline:
+            time.sleep(0.1)
+        assert not (left := session(proc.pid)), [described(p) for p in left]
+    finally:
+        with contextlib.suppress(ProcessLookupError):
+            os.killpg(proc.pid, signal.SIGKILL)

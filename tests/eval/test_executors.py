@@ -1,21 +1,33 @@
-"""Executors with stand-in trials in real worker processes: results, failures, crashes."""
+"""Executors with stand-in trials in real worker processes: results, failures, crashes,
+hangs stopped at the wall-clock limit."""
 
 from __future__ import annotations
 
+import math
 import multiprocessing as mp
 import os
+import signal
 import sys
 
 import pytest
 
 from impact.errors import InputError
+from impact.eval.deadline import check_time_limit, run_trial_limited
 from impact.eval.executors import (
     FAIL_ENV,
     LocalExecutor,
     RayExecutor,
     make_executor,
 )
-from impact.eval.result import TrialEnd, TrialRequest, TrialResult, error_result
+from impact.eval.result import (
+    WALL_CLOCK_LIMIT,
+    TrialEnd,
+    TrialRequest,
+    TrialResult,
+    error_result,
+)
+
+LIMIT_S = 1.0  # the stand-ins take milliseconds; only an injected hang reaches this
 
 
 def stand_in(request: TrialRequest) -> TrialResult:
@@ -32,7 +44,7 @@ def stand_in(request: TrialRequest) -> TrialResult:
         reach_target=True,
         path_cost=float(request.seed % 3),
         success=request.seed % 2 == 0,
-        stage_times_s={"pid": float(os.getpid())},
+        stage_times_s={"pid": float(os.getpid()), "ppid": float(os.getppid())},
     )
 
 
@@ -49,6 +61,13 @@ def forking_stand_in(request: TrialRequest) -> TrialResult:
     pid = parent.recv()
     proc.join()
     return stand_in(request).model_copy(update={"plan_cost": float(pid != os.getpid())})
+
+
+def worker_killer(request: TrialRequest) -> TrialResult:
+    """Seed 2 kills the pool worker its trial runs under (as the OOM killer might)."""
+    if request.seed == 2:
+        os.kill(os.getppid(), signal.SIGKILL)
+    return stand_in(request)
 
 
 def requests(n: int, scene: str = "pitcher_mug") -> list[TrialRequest]:
@@ -68,8 +87,11 @@ def test_local_pool_returns_every_trial_from_worker_processes():
     assert set(got) == set(requests(6))
     for request, result in got.items():
         assert comparable(result) == comparable(stand_in(request))
+    # Each trial runs in a child forked by one of the (at most 2) pool workers.
     pids = {int(r.stage_times_s["pid"]) for r in got.values()}
-    assert os.getpid() not in pids and 1 <= len(pids) <= 2
+    workers = {int(r.stage_times_s["ppid"]) for r in got.values()}
+    assert os.getpid() not in pids | workers and not pids & workers
+    assert len(pids) == 6 and 1 <= len(workers) <= 2
 
 
 def test_workers_may_fork_children():
@@ -114,6 +136,85 @@ def test_injected_failures_raise_or_kill_the_worker(monkeypatch: pytest.MonkeyPa
     assert next(iter(again.values())).ended is TrialEnd.REACHED
 
 
+def assert_stopped_at_the_limit(result: TrialResult, limit_s: float) -> None:
+    assert result.ended is TrialEnd.TIME_LIMIT and result.status == WALL_CLOCK_LIMIT
+    assert result.plan_message == f"wall-clock limit of {limit_s:g} s reached"
+    assert result.error is None and not result.success and not result.measured
+
+
+def test_a_hung_trial_ends_at_the_time_limit_and_the_rest_complete(
+    monkeypatch: pytest.MonkeyPatch,
+):
+    """The injected hang blocks in C code holding the GIL, deaf to SIGINT and SIGTERM (as
+    PyBullet's IK did on a NaN start): only killing its process ends it."""
+    monkeypatch.setenv(FAIL_ENV, "pitcher_mug:impact:1:hang,pitcher_mug:impact:3:crash")
+    batch = requests(5)
+    ex = LocalExecutor(workers=2, trial_fn=stand_in, time_limit_s=LIMIT_S)
+    try:
+        got = dict(ex.run(batch))
+    finally:
+        ex.close()
+    assert len(got) == 5
+    assert_stopped_at_the_limit(got[batch[1]], LIMIT_S)
+    assert got[batch[1]].seed == 1 and got[batch[1]].scene == "pitcher_mug"
+    crashed = got[batch[3]]
+    assert crashed.ended is TrialEnd.ERROR
+    assert crashed.error.startswith("the worker process died (exit code 70;")
+    for k in (0, 2, 4):
+        assert comparable(got[batch[k]]) == comparable(stand_in(batch[k]))
+
+
+def test_a_trial_that_kills_its_pool_worker_is_found_and_recorded_as_an_error():
+    batch = requests(4)
+    ex = LocalExecutor(workers=2, trial_fn=worker_killer)
+    try:
+        got = dict(ex.run(batch))
+    finally:
+        ex.close()
+    assert len(got) == 4
+    assert got[batch[2]].ended is TrialEnd.ERROR and "worker process died" in got[batch[2]].error
+    for k in (0, 1, 3):  # those in flight with it ran again, one at a time
+        assert comparable(got[batch[k]]) == comparable(stand_in(batch[k]))
+
+
+def test_run_trial_limited_runs_here_under_the_limit(monkeypatch: pytest.MonkeyPatch):
+    """What `impact plan` calls: the trial in a forked child of this process."""
+    request = TrialRequest(scene="pitcher_mug", method="impact", seed=4)
+    result = run_trial_limited(request, LIMIT_S, stand_in)
+    assert comparable(result) == comparable(stand_in(request))
+    assert int(result.stage_times_s["ppid"]) == os.getpid() != int(result.stage_times_s["pid"])
+    failed = run_trial_limited(request.model_copy(update={"seed": 13}), LIMIT_S, stand_in)
+    assert failed.ended is TrialEnd.ERROR and failed.error.startswith("ValueError: stand-in")
+    monkeypatch.setenv(FAIL_ENV, "pitcher_mug:impact:4:hang")
+    assert_stopped_at_the_limit(run_trial_limited(request, 0.5, stand_in), 0.5)
+    assert not mp.active_children()  # the hung child was killed and reaped
+
+
+def test_ctrl_c_while_a_trial_runs_here_kills_its_process(monkeypatch: pytest.MonkeyPatch):
+    monkeypatch.setenv(FAIL_ENV, "pitcher_mug:impact:0:hang")
+
+    def ctrl_c(*_):
+        raise KeyboardInterrupt
+
+    previous = signal.signal(signal.SIGALRM, ctrl_c)
+    try:
+        signal.setitimer(signal.ITIMER_REAL, 0.5)
+        with pytest.raises(KeyboardInterrupt):
+            run_trial_limited(requests(1)[0], 600.0, stand_in)
+    finally:
+        signal.setitimer(signal.ITIMER_REAL, 0)
+        signal.signal(signal.SIGALRM, previous)
+    assert not mp.active_children()
+
+
+@pytest.mark.parametrize("bad", [0.0, -1.0, math.nan, math.inf])
+def test_the_time_limit_must_be_a_positive_number_of_seconds(bad: float):
+    with pytest.raises(InputError, match="--trial-time-limit must be a positive number"):
+        check_time_limit(bad)
+    with pytest.raises(InputError, match="--trial-time-limit"):
+        LocalExecutor(workers=1, time_limit_s=bad)
+
+
 def test_error_result_keeps_the_request():
     r = error_result(TrialRequest(scene="a", method="rrt", seed=4, costs="x"), "boom\nmore")
     assert (r.scene, r.method, r.seed, r.costs, r.error) == ("a", "rrt", 4, "x", "boom")
@@ -137,16 +238,19 @@ def test_ray_runs_stand_ins_and_records_failures(monkeypatch: pytest.MonkeyPatch
     ray = pytest.importorskip("ray", reason="Ray is not installed (pip install impact[cluster])")
     # Ray workers do not share this test's sys.path: ship the stand-in by value.
     ray.cloudpickle.register_pickle_by_value(sys.modules[__name__])
-    monkeypatch.setenv(FAIL_ENV, "pitcher_mug:impact:1")
-    batch = [*requests(3), TrialRequest(scene="pitcher_mug", method="impact", seed=13)]
-    ex = RayExecutor(workers=2, trial_fn=stand_in)
+    fail = "pitcher_mug:impact:1,pitcher_mug:impact:4:hang,pitcher_mug:impact:5:crash"
+    monkeypatch.setenv(FAIL_ENV, fail)
+    batch = [*requests(6), TrialRequest(scene="pitcher_mug", method="impact", seed=13)]
+    ex = RayExecutor(workers=2, trial_fn=stand_in, time_limit_s=LIMIT_S)
     try:
         got = dict(ex.run(batch))
     finally:
         ex.close()
         ray.cloudpickle.unregister_pickle_by_value(sys.modules[__name__])
-    assert len(got) == 4
+    assert len(got) == 7
     assert got[batch[1]].error.startswith("InjectedFailureError: IMPACT_BENCH_FAIL asked")
-    assert got[batch[3]].error == "ValueError: stand-in cannot do seed 13"
-    for k in (0, 2):
+    assert got[batch[6]].error == "ValueError: stand-in cannot do seed 13"
+    assert_stopped_at_the_limit(got[batch[4]], LIMIT_S)
+    assert got[batch[5]].error.startswith("the worker process died (exit code 70;")
+    for k in (0, 2, 3):
         assert comparable(got[batch[k]]) == comparable(stand_in(batch[k]))

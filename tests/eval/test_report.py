@@ -251,3 +251,42 @@ def test_report_of_a_folder_without_a_database_is_bad_input(tmp_path: Path):
     res = CliRunner().invoke(app, ["report", str(tmp_path)])
     assert res.exit_code == 2
     assert res.output.strip().startswith("error:") and len(res.output.strip().splitlines()) == 1
+
+
+def test_report_for_a_provider_no_trial_used_is_one_line_and_writes_nothing(hand_db: Path):
+    """Issue 12, defect 9: `--costs bogus` used to exit 0 with a table without `impact`."""
+    write_report(hand_db)
+    before = {p.name: p.read_bytes() for p in hand_db.iterdir()}
+    app = typer.Typer()
+    register(app)
+    app.callback()(lambda: None)
+    res = CliRunner().invoke(app, ["report", str(hand_db), "--costs", "bogus"])
+    assert res.exit_code == 2, res.output
+    (line,) = res.output.strip().splitlines()
+    assert line == "error: --costs 'bogus': no stored trial used it; providers: offline"
+    assert {p.name: p.read_bytes() for p in hand_db.iterdir()} == before
+    with pytest.raises(InputError, match="providers: offline"):
+        write_report(hand_db, costs="openai:gpt-4o")
+
+
+def test_a_trial_stopped_at_the_wall_clock_limit_is_a_failure_out_of_the_means(tmp_path: Path):
+    stopped = TrialResult(
+        scene="pitcher_mug",
+        method="cf_astar",
+        seed=2,
+        status="wall_clock_limit",
+        plan_message="wall-clock limit of 600 s reached",
+        ended=TrialEnd.TIME_LIMIT,
+    )
+    simulated = fail(
+        "cf_astar", 1, ended=TrialEnd.TIME_LIMIT, reach_target=False, contact_duration=3.0
+    )
+    results = [trial("cf_astar", 0, contact_duration=1.0), simulated, stopped, error("cf_astar", 3)]
+    with ResultStore(tmp_path / DB_NAME) as store:
+        for r in results:
+            store.add(TrialKey(r.scene, r.method, r.seed, "", "h"), r, git_revision="", versions={})
+    (row,) = write_report(tmp_path).rows
+    assert (row.trials, row.errors, row.time_limited) == (4, 1, 1)
+    assert row.success_rate == 0.25 and row.reach_rate == 0.25
+    assert row.contact_duration == pytest.approx(2.0)  # seeds 0 and 1: the two measured
+    assert "1 trial(s) stopped at the wall-clock limit" in (tmp_path / "table.md").read_text()

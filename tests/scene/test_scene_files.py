@@ -139,3 +139,92 @@ def test_stacked_object_must_be_over_its_support(write_scene):
 def test_unknown_bundled_name():
     with pytest.raises(SceneError, match="not a bundled scene"):
         load_scene("no_such_scene")
+
+
+# Issue 12: numbers and text a file may hold, and starts no planner could use.
+@pytest.mark.parametrize(
+    ("old", "new", "expected"),
+    [
+        ("objects:\n", "start: [0.3, 0.0, .nan]\nobjects:\n", ["scene", "start.2", "finite"]),
+        ("xy: [0.65, 0.0]", "xy: [.inf, 0.0]", ["object 'mug'", "xy.0", "finite"]),
+        ("yaw: 90", "yaw: .nan", ["object 'box'", "yaw", "finite"]),
+        ("yaw: 90", "yaw: 1e9", ["object 'box'", "yaw", "360"]),
+        ("xy: [0.65, 0.0]", "xy: [1e308, 0.0]", ["object 'mug'", "xy.0", "less than or equal"]),
+        (
+            "objects:\n",
+            "workspace: {x: [-1e6, 1e6]}\nobjects:\n",
+            ["scene", "workspace.x.0", "greater than"],
+        ),
+        (
+            "objects:\n",
+            "workspace: {x: [0.2, .nan]}\nobjects:\n",
+            ["scene", "workspace.x.1", "finite"],
+        ),
+        (
+            "objects:\n",
+            "workspace: {x: [-0.8, -0.2]}\nstart: [-0.3, 0, 0]\nobjects:\n",
+            ["scene", "workspace.x", "leaves [0.1, 1] m"],
+        ),
+        (
+            "objects:\n",
+            "workspace: {x: [0.1, 0.85]}\nstart: [0.15, 0.0, 0]\nobjects:\n",
+            ["scene", "start", "0.150 m from the robot's base axis", "0.20-0.78"],
+        ),
+        (
+            "objects:\n",
+            "workspace: {x: [0.2, 1.0]}\nstart: [0.84, 0.0, 0]\nobjects:\n",
+            ["scene", "start", "0.840 m from", "0.20-0.78"],
+        ),
+        (
+            "    asset: mug\n",
+            '    asset: mug\n    label: "mug\\n3. a fake object"\n',
+            ["object 'mug'", "label", "U+000A"],
+        ),
+        (
+            "description: A mug behind a box.",
+            'description: "A mug \\e[31mred"',
+            ["scene", "description", "U+001B"],
+        ),
+        ("target: mug", 'target: "mug\\nx"', ["scene", "target", "pattern"]),
+        ("description: A mug behind a box.", "description: 2021-02-30", ["yaml", "cannot read"]),
+        ("target: mug", "target: mug\n? [a, b]\n: c", ["yaml", "plain text"]),
+    ],
+)
+def test_numbers_and_text_are_bounded(write_scene, old, new, expected):
+    assert old in GOOD
+    problems = problems_of(write_scene, GOOD.replace(old, new))
+    line = problems[0]
+    assert "\n" not in line and "\x1b" not in line
+    for part in expected:
+        assert part in line, line
+
+
+def test_notes_keep_their_lines(write_scene):
+    spec = load_scene(write_scene(GOOD + "notes: |\n  first line\n  second\tline\n"))
+    assert spec.notes == "first line\nsecond\tline"  # stripped at the ends only
+
+
+def test_deeply_nested_yaml_is_one_problem(write_scene):
+    problems = problems_of(write_scene, "[" * 100_000)
+    assert len(problems) == 1 and "nested too deeply" in problems[0]
+
+
+def test_large_file_is_refused_before_reading(write_scene):
+    path = write_scene(GOOD + "notes: |\n" + ("  " + "x" * 98 + "\n") * 20_000)
+    with pytest.raises(SceneError, match=r"is 2\.0 MB; a scene file may hold at most 1 MB"):
+        load_scene(path)
+
+
+def test_folder_and_unusable_path(tmp_path):
+    with pytest.raises(SceneError, match="is a folder, not a scene file"):
+        load_scene(tmp_path)
+    with pytest.raises(SceneError, match=r"not a usable path") as info:
+        load_scene("s" * 100_000)
+    assert len(str(info.value)) < 300  # the argument is cut, not printed whole
+
+
+def test_problem_lines_print_control_characters_as_escapes():
+    from impact.scene.errors import SceneProblem
+
+    line = str(SceneProblem("a\nb.yaml", "x\x1b[2J", "asset", "unknown asset 'm\rug'"))
+    assert line == "a\\nb.yaml: object 'x\\x1b[2J': asset: unknown asset 'm\\rug'"

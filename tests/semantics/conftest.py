@@ -1,11 +1,27 @@
-"""Fixtures of the cost-stage tests: the fake VLM server, fake keys, a small request."""
+"""Fixtures of the cost-stage tests: the commands on a test app, the fake VLM server, fake
+keys, a small request."""
 
 from __future__ import annotations
 
 import pytest
+import typer
 from fake_vlm import FAKE_ANTHROPIC_KEY, FAKE_OPENAI_KEY, FakeVLMServer, png_bytes
 
+from impact.semantics.commands import register
 from impact.semantics.model import CostRequest, RatedObject
+
+
+@pytest.fixture(scope="session")
+def app() -> typer.Typer:
+    """`impact costs` and `impact export-replay` registered on a fresh app."""
+    app = typer.Typer(pretty_exceptions_enable=False)
+
+    @app.callback()
+    def main() -> None:
+        """impact (test app)."""
+
+    register(app)
+    return app
 
 
 @pytest.fixture()

@@ -24,13 +24,25 @@ _OBJECT_LINE = re.compile(r"^\((\d+)\) ", re.MULTILINE)
 @dataclass
 class Reply:
     """One scripted reply: the model's text (or a function of the request's prompt), or an
-    HTTP error status with headers; `delay_s` before answering."""
+    HTTP error status with headers; `delay_s` before answering.
+
+    echo: append the request's credentials (Authorization, x-api-key) to the model's text and
+    send them back in an `x-echo` header, as a careless proxy or test server might.
+    body: send these bytes as the whole body (with `content_type`) instead of the protocol's
+    JSON. trickle_s: write the body one byte at a time, this long between bytes (the status
+    line and headers too with `trickle_headers`).
+    """
 
     text: str | Callable[[str], str] = ""
     status: int = 200
     headers: dict[str, str] = field(default_factory=dict)
     delay_s: float = 0.0
     error: str = "scripted error"
+    echo: bool = False
+    body: bytes | None = None
+    content_type: str = "application/json"
+    trickle_s: float = 0.0
+    trickle_headers: bool = False
 
 
 @dataclass
@@ -58,6 +70,10 @@ def _first_prompt(path: str, body: dict) -> str:
     return next(part["text"] for part in content if part.get("type") == "text")
 
 
+def _credentials(headers: dict[str, str]) -> str:
+    return headers.get("authorization", "") or headers.get("x-api-key", "")
+
+
 class FakeVLMServer:
     def __init__(self) -> None:
         self.script: deque[Reply] = deque()
@@ -79,15 +95,27 @@ class FakeVLMServer:
                 if reply.delay_s:
                     time.sleep(reply.delay_s)
                 status, payload = server.render(self.path, body, reply, headers)
-                data = json.dumps(payload).encode()
+                data = json.dumps(payload).encode() if reply.body is None else reply.body
+                extra = {"content-type": reply.content_type, "content-length": str(len(data))}
+                extra.update(reply.headers)
+                if reply.echo:
+                    extra["x-echo"] = _credentials(headers)
+                head = f"HTTP/1.1 {status} Scripted\r\n" + "".join(
+                    f"{k}: {v}\r\n" for k, v in extra.items()
+                )
+                head = (head + "\r\n").encode()
+                slow = (head if reply.trickle_headers else b"") + data
                 try:
-                    self.send_response(status)
-                    self.send_header("content-type", "application/json")
-                    self.send_header("content-length", str(len(data)))
-                    for k, v in reply.headers.items():
-                        self.send_header(k, v)
-                    self.end_headers()
-                    self.wfile.write(data)
+                    if not reply.trickle_headers:
+                        self.wfile.write(head)
+                    if not reply.trickle_s:
+                        self.wfile.write(data)
+                        return
+                    self.wfile.flush()
+                    for byte in slow:
+                        self.wfile.write(bytes([byte]))
+                        self.wfile.flush()
+                        time.sleep(reply.trickle_s)
                 except (BrokenPipeError, ConnectionResetError):
                     pass  # the client gave up (timeout test)
 
@@ -108,7 +136,7 @@ class FakeVLMServer:
     def render(self, path: str, body: dict, reply: Reply, headers: dict) -> tuple[int, dict]:
         if reply.status != 200:
             # echo the credentials back, as a careless proxy might: they must be redacted
-            echo = headers.get("authorization", "") or headers.get("x-api-key", "")
+            echo = _credentials(headers)
             message = f"{reply.error} (credentials seen: {echo})"
             if path.startswith("/v1/messages"):
                 return reply.status, {
@@ -119,6 +147,8 @@ class FakeVLMServer:
                 return reply.status, {"error": message}
             return reply.status, {"error": {"message": message, "type": "error", "code": None}}
         text = reply.text(_first_prompt(path, body)) if callable(reply.text) else reply.text
+        if reply.echo:
+            text = f"{text} (credentials seen: {_credentials(headers)})"
         if path.startswith("/v1/messages"):
             return 200, {
                 "id": "msg_test",

@@ -143,10 +143,12 @@ def replay_file(tmp_path, request2, entries):
         "raw": ['{"1": 8, "2": 3}'],
         "costs": {"1": 8, "2": 3},
     }
+    recorded = [{**base, **e} for e in entries]
+    for entry, e in zip(recorded, entries, strict=True):
+        if "costs" in e and "raw" not in e:  # the reply the costs were parsed from
+            entry["raw"] = [json.dumps(e["costs"])]
     path = tmp_path / "replay.json"
-    path.write_text(
-        json.dumps({"format": "impact-replay/1", "entries": [{**base, **e} for e in entries]})
-    )
+    path.write_text(json.dumps({"format": "impact-replay/1", "entries": recorded}))
     return path
 
 
@@ -209,3 +211,34 @@ def test_config_validates_units():
 
 def test_redact():
     assert redact("key sk-123 seen", ("sk-123", "")) == "key *** seen"
+
+
+@pytest.mark.parametrize(
+    ("text", "clean"),
+    [
+        ("credentials seen: Bearer abc.DEF-123_x", "credentials seen: Bearer ***"),
+        ("Authorization: Bearer abc.DEF-123_x", "Authorization: ***"),
+        ('{"x-api-key": "k-9876543"}', '{"x-api-key": "***"}'),
+        ("x-api-key: k-9876543, next", "x-api-key: ***, next"),
+        ("GET /v1?api_key=k-9876543&b=1", "GET /v1?api_key=***&b=1"),
+        ('{"1": 9, "2": 3} the bearer of bad news', '{"1": 9, "2": 3} the bearer of bad news'),
+    ],
+)
+def test_redact_quoted_credentials_without_knowing_them(text, clean):
+    assert redact(text) == clean
+
+
+@pytest.mark.parametrize(
+    ("text", "message"),
+    [("[" * 1200, "nested too deeply to read"), ("a:\n" + "  - " * 3000 + "x", "too deeply")],
+)
+def test_deeply_nested_manual_file_is_bad_input(tmp_path, text, message):
+    path = tmp_path / "costs.yaml"
+    path.write_text(text)
+    with pytest.raises(CostInputError, match=message):
+        ManualProvider(path)
+
+
+def test_manual_file_that_is_a_folder_is_bad_input(tmp_path):
+    with pytest.raises(CostInputError, match="is a folder, not a file"):
+        ManualProvider(tmp_path)

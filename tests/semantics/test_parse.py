@@ -67,3 +67,23 @@ def test_braces_inside_strings_do_not_confuse_the_object_finder():
     text = 'Note: "{not an object}" -> {"1": 1, "2": 2, "3": 3, "note": "}"}'
     with pytest.raises(AnswerError, match="keys that are not object numbers: 'note'"):
         parse_costs(text, NUMBERS)
+
+
+@pytest.mark.parametrize(
+    "text",
+    [
+        "[" * 100_000,
+        '{"1": ' + "[" * 40_000 + "]" * 40_000 + "}",
+        "```json\n" + '{"a":' * 15_000 + "1" + "}" * 15_000 + "\n```",
+        "Here: " + '{"a":' * 15_000 + "1" + "}" * 15_000,
+    ],
+    ids=["lists", "inside an object", "fenced", "inside prose"],
+)
+def test_deeply_nested_answer_is_an_answer_error_not_a_crash(text):
+    with pytest.raises(AnswerError, match="nested too deeply"):
+        parse_costs(text, NUMBERS)
+
+
+def test_huge_answer_is_an_answer_error():
+    with pytest.raises(AnswerError, match="characters long; expected one short JSON object"):
+        parse_costs('{"1": 9, "2": 3, "3": 0}' + " " * 200_000 + "x", NUMBERS)

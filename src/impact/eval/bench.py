@@ -20,11 +20,13 @@ from pathlib import Path
 from typing import Any, Protocol
 
 from impact.errors import InputError
+from impact.eval.deadline import DEFAULT_TRIAL_TIME_LIMIT_S, check_time_limit
 from impact.eval.executors import EXECUTORS, TrialExecutor, make_executor, shutdown_quietly
 from impact.eval.methods import METHODS, CostSource, resolve_methods
 from impact.eval.provenance import package_versions, provenance
-from impact.eval.result import TrialEnd, TrialRequest, TrialResult
+from impact.eval.result import WALL_CLOCK_LIMIT, TrialEnd, TrialRequest, TrialResult
 from impact.eval.store import DB_NAME, ResultStore, TrialKey
+from impact.outputs import output_dir
 
 BENCH_FORMAT = 1  # part of every config hash: bump to invalidate all stored trials
 HASHED_VERSIONS = ("impact", "numpy", "pybullet", "ompl")  # packages a trial's numbers depend on
@@ -37,6 +39,7 @@ NOT_TRIAL_CODE = (
     "semantics/commands.py",
     "eval/bench.py",
     "eval/bench_commands.py",
+    "eval/deadline.py",
     "eval/demo.py",
     "eval/executors.py",
     "eval/provenance.py",
@@ -57,7 +60,8 @@ class BenchSpec:
     workers: int | None = None  # None: os.cpu_count() (local), the cluster's CPUs (ray)
     address: str | None = None  # Ray cluster address; None: a local Ray instance
     out: Path = Path("out/bench")
-    retry_errors: bool = False  # run trials stored as errors again, replacing their rows
+    retry_errors: bool = False  # run error and wall-clock-limited trials again (replacing rows)
+    trial_time_limit_s: float = DEFAULT_TRIAL_TIME_LIMIT_S  # wall-clock seconds per trial
 
     def arguments(self) -> dict[str, Any]:
         out = dataclasses.asdict(self)
@@ -84,6 +88,7 @@ class BenchSummary:
     ran: int
     errors: int  # of those that ran
     wall_s: float
+    time_limited: int = 0  # of those that ran, stopped at the wall-clock limit
 
 
 class BenchObserver(Protocol):
@@ -257,6 +262,11 @@ def plan_trials(spec: BenchSpec) -> list[PlannedTrial]:
     return planned
 
 
+def prepare_out(out: Path) -> Path:
+    """Create the run folder `out`; InputError (before any trial runs) when it cannot be."""
+    return output_dir(out, "--out")
+
+
 @contextmanager
 def _exclusive(out: Path):
     """One bench writes a folder at a time (the lock dies with its process, even on SIGKILL)."""
@@ -265,7 +275,11 @@ def _exclusive(out: Path):
     except ImportError:  # not POSIX: no lock
         yield
         return
-    with open(out / LOCK_NAME, "w") as handle:
+    try:
+        handle = open(out / LOCK_NAME, "w")  # noqa: SIM115 - closed by the `with` below
+    except OSError as exc:
+        raise InputError(f"--out {out}: the folder cannot be written ({exc.strerror})") from None
+    with handle:
         try:
             fcntl.flock(handle, fcntl.LOCK_EX | fcntl.LOCK_NB)
         except OSError:
@@ -280,75 +294,101 @@ def run_bench(
 ) -> BenchSummary:
     """Run the trials of `spec` not yet in `spec.out/results.sqlite`, storing each as it ends.
 
-    InputError for a bad request (before any trial runs). A trial that fails is stored as
-    an error row. Ctrl-C stops after the trials that had finished, marking the run
-    interrupted; a rerun with the same arguments goes on from there.
+    InputError for a bad request, an --out that cannot be written or a damaged database
+    (before any trial runs). A trial that fails is stored as an error row, one stopped at
+    `spec.trial_time_limit_s` as a time_limit row. Ctrl-C stops after the trials that had
+    finished, marking the run interrupted; a rerun with the same arguments goes on from there.
     """
     observer = observer or SilentObserver()
     planned = plan_trials(spec)
     if spec.workers is not None and spec.workers < 1:
         raise InputError(f"--workers must be at least 1, got {spec.workers}")
+    check_time_limit(spec.trial_time_limit_s)
     if any(METHODS[t.key.method].costs is CostSource.PROVIDER for t in planned):
         from impact.semantics.providers import make_provider
 
         make_provider(planned[0].request.costs)  # fails now (exit 2) rather than in every trial
     if executor_factory is None and spec.executor not in EXECUTORS:
         raise InputError(f"--executor {spec.executor!r}: expected one of {', '.join(EXECUTORS)}")
-    spec.out.mkdir(parents=True, exist_ok=True)
+    prepare_out(spec.out)
     t0 = time.perf_counter()
-    counts = {"planned": len(planned), "skipped": 0, "ran": 0, "errors": 0}
-    with _exclusive(spec.out):
+    with _exclusive(spec.out), ResultStore(spec.out / DB_NAME) as store:
+        todo, stored = _pending(store, planned, spec.retry_errors)
         executor = (executor_factory or _executor_for(spec))()  # Ray may be missing: exit 2
-        status = "failed"
+        finished = False
         try:
-            with ResultStore(spec.out / DB_NAME) as store:
-                done = store.finished_keys()
-                if spec.retry_errors:
-                    done -= store.error_keys()
-                todo = [t for t in planned if t.key not in done]
-                keys = {t.request: t.key for t in todo}
-                wanted = {t.key for t in planned}
-                stored = [s.result for s in store.trials() if s.key in wanted and s.key in done]
-                info = provenance()
-                run_id = store.start_run(spec.arguments(), info)
-                counts["skipped"] = len(planned) - len(todo)
-                try:
-                    observer.started(planned, stored)
-                    for request, result in executor.run([t.request for t in todo]):
-                        key = keys[request]
-                        store.add(
-                            key,
-                            result,
-                            git_revision=str(info["git_revision"]),
-                            versions=info["versions"],  # type: ignore[arg-type]
-                            run_id=run_id,
-                            replace=spec.retry_errors,
-                        )
-                        counts["ran"] += 1
-                        counts["errors"] += result.ended is TrialEnd.ERROR
-                        store.update_run(run_id, **counts)
-                        observer.finished(key, result)
-                    status = "finished"
-                except BaseException as exc:
-                    status = "interrupted" if isinstance(exc, KeyboardInterrupt) else "failed"
-                    raise
-                finally:
-                    observer.stopped()
-                    store.update_run(run_id, **counts, status=status)
+            run = _BenchRun(store, spec, len(planned), len(planned) - len(todo))
+            run.store_all(executor, planned, todo, stored, observer)
+            finished = True
         finally:
-            shutdown_quietly(executor, abort=status != "finished")
+            shutdown_quietly(executor, abort=not finished)
     return BenchSummary(
         out=spec.out,
-        run_id=run_id,
+        run_id=run.run_id,
         executor=spec.executor,
         workers=executor.workers,
-        planned=counts["planned"],
-        skipped=counts["skipped"],
-        ran=counts["ran"],
-        errors=counts["errors"],
+        **run.counts,
         wall_s=time.perf_counter() - t0,
+        time_limited=run.time_limited,
     )
 
 
+def _pending(
+    store: ResultStore, planned: Sequence[PlannedTrial], retry_errors: bool
+) -> tuple[list[PlannedTrial], list[TrialResult]]:
+    """(trials to run, stored results of the others). With `retry_errors`, trials stored as
+    errors or stopped at the wall-clock limit run again: neither has measured metrics."""
+    done = store.finished_keys()
+    if retry_errors:
+        done -= store.error_keys() | store.time_limited_keys()
+    todo = [t for t in planned if t.key not in done]
+    wanted = {t.key for t in planned}
+    stored = [s.result for s in store.trials() if s.key in wanted and s.key in done]
+    return todo, stored
+
+
+class _BenchRun:
+    """One invocation's row of `runs` and its counts, kept up to date as trials are stored."""
+
+    def __init__(self, store: ResultStore, spec: BenchSpec, planned: int, skipped: int):
+        self.store, self.spec = store, spec
+        self.info = provenance()
+        self.run_id = store.start_run(spec.arguments(), self.info)
+        self.counts = {"planned": planned, "skipped": skipped, "ran": 0, "errors": 0}
+        self.time_limited = 0
+
+    def store_all(self, executor, planned, todo, stored, observer: BenchObserver) -> None:
+        keys = {t.request: t.key for t in todo}
+        status = "failed"
+        try:
+            observer.started(planned, stored)
+            for request, result in executor.run([t.request for t in todo]):
+                self._add(keys[request], result)
+                observer.finished(keys[request], result)
+            status = "finished"
+        except BaseException as exc:
+            status = "interrupted" if isinstance(exc, KeyboardInterrupt) else "failed"
+            raise
+        finally:
+            observer.stopped()
+            self.store.update_run(self.run_id, **self.counts, status=status)
+
+    def _add(self, key: TrialKey, result: TrialResult) -> None:
+        self.store.add(
+            key,
+            result,
+            git_revision=str(self.info["git_revision"]),
+            versions=self.info["versions"],  # type: ignore[arg-type]
+            run_id=self.run_id,
+            replace=self.spec.retry_errors,
+        )
+        self.counts["ran"] += 1
+        self.counts["errors"] += result.ended is TrialEnd.ERROR
+        self.time_limited += result.status == WALL_CLOCK_LIMIT
+        self.store.update_run(self.run_id, **self.counts)
+
+
 def _executor_for(spec: BenchSpec) -> Callable[[], TrialExecutor]:
-    return lambda: make_executor(spec.executor, spec.workers, spec.address)
+    return lambda: make_executor(
+        spec.executor, spec.workers, spec.address, time_limit_s=spec.trial_time_limit_s
+    )

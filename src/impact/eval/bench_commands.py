@@ -25,7 +25,8 @@ from rich.progress import (
 from rich.table import Table
 
 from impact.errors import one_line_errors
-from impact.eval.result import TrialEnd, TrialResult
+from impact.eval.deadline import DEFAULT_TRIAL_TIME_LIMIT_S
+from impact.eval.result import WALL_CLOCK_LIMIT, TrialEnd, TrialResult
 
 if TYPE_CHECKING:  # the bench modules import the planners: only when a command runs
     from impact.eval.bench import PlannedTrial
@@ -46,6 +47,7 @@ class _Tally:
         self.done: dict[str, int] = {}
         self.success: dict[str, int] = {}
         self.errors: dict[str, int] = {}
+        self.stopped: dict[str, int] = {}  # at the wall-clock limit
         self.planned: dict[str, int] = {}
 
     def plan(self, planned: Sequence[PlannedTrial]) -> None:
@@ -57,12 +59,14 @@ class _Tally:
         self.done[m] = self.done.get(m, 0) + 1
         self.success[m] = self.success.get(m, 0) + result.success
         self.errors[m] = self.errors.get(m, 0) + (result.ended is TrialEnd.ERROR)
+        self.stopped[m] = self.stopped.get(m, 0) + (result.status == WALL_CLOCK_LIMIT)
 
     def line(self, method: str) -> str:
         n = self.done.get(method, 0)
         rate = f"{100 * self.success.get(method, 0) / n:5.1f}%" if n else "   – "
-        errors = self.errors.get(method, 0)
+        errors, stopped = self.errors.get(method, 0), self.stopped.get(method, 0)
         tail = f", {errors} error(s)" if errors else ""
+        tail += f", {stopped} at the time limit" if stopped else ""
         return f"{method}: {rate} success ({n}/{self.planned.get(method, 0)}{tail})"
 
     def methods(self) -> list[str]:
@@ -112,10 +116,8 @@ class RichObserver:
 
     def finished(self, key: TrialKey, result: TrialResult) -> None:
         self._tally.add(result)
-        if result.ended is TrialEnd.ERROR:
-            self._progress.console.print(
-                f"error in {key.scene}:{key.method}:{key.seed}: {result.error}", markup=False
-            )
+        if (line := _trouble(key, result)) is not None:
+            self._progress.console.print(line, markup=False)
         self._progress.advance(self._task)
 
     def stopped(self) -> None:
@@ -150,8 +152,8 @@ class LogObserver:
     def finished(self, key: TrialKey, result: TrialResult) -> None:
         self._tally.add(result)
         self._done += 1
-        if result.ended is TrialEnd.ERROR:
-            self._print(f"bench: error in {key.scene}:{key.method}:{key.seed}: {result.error}")
+        if (line := _trouble(key, result)) is not None:
+            self._print(f"bench: {line}")
         now = time.monotonic()
         if now - self._last >= LOG_EVERY_S or self._done == self._total:
             self._last = now
@@ -166,6 +168,16 @@ class LogObserver:
         eta = f", ETA {(now - self._t0) / ran * left:.0f} s" if ran and left else ""
         rates = "; ".join(self._tally.line(m) for m in self._tally.methods())
         self._print(f"bench: {self._done}/{self._total} done{eta}; {rates}")
+
+
+def _trouble(key: TrialKey, result: TrialResult) -> str | None:
+    """The line an error trial or a wall-clock stop gets as it finishes; None for others."""
+    where = f"{key.scene}:{key.method}:{key.seed}"
+    if result.ended is TrialEnd.ERROR:
+        return f"error in {where}: {result.error}"
+    if result.status == WALL_CLOCK_LIMIT:
+        return f"time limit in {where}: {result.plan_message}"
+    return None
 
 
 def bench(
@@ -191,8 +203,21 @@ def bench(
     ] = "offline",
     out_dir: Annotated[Path, typer.Option("--out", help="run folder")] = Path("out/bench"),
     retry_errors: Annotated[
-        bool, typer.Option("--retry-errors", help="run trials stored as errors again")
+        bool,
+        typer.Option(
+            "--retry-errors",
+            help="run trials stored as errors or stopped at the time limit again",
+        ),
     ] = False,
+    trial_time_limit: Annotated[
+        float,
+        typer.Option(
+            "--trial-time-limit",
+            metavar="SECONDS",
+            help="wall-clock seconds a trial may take; then it is killed and stored as "
+            "ended=time_limit (a failure), and the run goes on",
+        ),
+    ] = DEFAULT_TRIAL_TIME_LIMIT_S,
     quiet: Annotated[bool, typer.Option("--quiet", help="plain log lines, no live bar")] = False,
 ) -> None:
     """Run trials (resumable) into DIR/results.sqlite, then write the tables and figures."""
@@ -210,6 +235,7 @@ def bench(
         address=address,
         out=out_dir,
         retry_errors=retry_errors,
+        trial_time_limit_s=trial_time_limit,
     )
     observer = RichObserver(err) if err.is_terminal and not quiet else LogObserver(err)
     try:
@@ -222,8 +248,9 @@ def bench(
         )
         raise typer.Exit(EXIT_INTERRUPTED) from None
     report = write_report(out_dir)
+    stopped = f", {summary.time_limited} at the time limit" if summary.time_limited else ""
     err.print(
-        f"bench: ran {summary.ran} trial(s) ({summary.errors} error(s)), skipped "
+        f"bench: ran {summary.ran} trial(s) ({summary.errors} error(s)){stopped}, skipped "
         f"{summary.skipped} already stored, on {summary.executor} with {summary.workers} "
         f"worker(s) in {summary.wall_s:.1f} s",
         markup=False,

@@ -1,16 +1,16 @@
 """Where trials run: a local process pool, or Ray (a local instance or a cluster).
 
 Both take TrialRequests and yield (request, TrialResult) pairs as trials finish, in any
-order. A trial that raises, even outside `run_trial`, or whose worker process dies, comes
-back as a result with `ended="error"` and the exception in one line: a failed trial is
-data, and the run goes on. The results are the same on both executors for the same seeds,
-since a trial depends only on its request.
+order. A worker runs each trial in a forked child under the wall-clock limit
+(`impact.eval.deadline`, `--trial-time-limit`, default 600 s): a trial that hangs, even
+inside C code, is killed at the limit and comes back with `ended="time_limit"`. A trial that
+raises, even outside `run_trial`, or whose process dies, comes back as a result with
+`ended="error"` and the exception in one line: a failed trial is data, and the run goes on.
+The results are the same on both executors for the same seeds, since a trial depends only on
+its request.
 
-Failure injection (documented, explicit, read only by the worker wrapper here): the
-environment variable IMPACT_BENCH_FAIL holds comma-separated `scene:method:seed` triples;
-a matching trial raises `InjectedFailureError` instead of running, and with a fourth field
-`:crash` its worker process exits abruptly (as a segfault in PyBullet or OMPL would). It is
-for testing the bench's failure handling; nothing sets it by default.
+Failure injection for tests: IMPACT_BENCH_FAIL (`scene:method:seed[:crash|:hang]`), read
+only by the trial wrapper in `impact.eval.deadline`; see there.
 """
 
 from __future__ import annotations
@@ -21,26 +21,39 @@ import os
 import signal
 import threading
 import time
-from collections.abc import Callable, Iterable, Iterator
+from collections.abc import Iterable, Iterator
 from concurrent.futures import FIRST_COMPLETED, Future, ProcessPoolExecutor, wait
 from concurrent.futures.process import BrokenProcessPool
 from contextlib import suppress
-from pathlib import Path
 from typing import Protocol
 
 from impact.errors import InputError
+from impact.eval.deadline import (
+    DEFAULT_TRIAL_TIME_LIMIT_S,
+    FAIL_ENV,
+    InjectedFailureError,
+    TrialFn,
+    check_time_limit,
+    run_trial_limited,
+)
+from impact.eval.deadline import one_line as _one_line
 from impact.eval.result import TrialRequest, TrialResult, error_result
 
 log = logging.getLogger(__name__)
 
-FAIL_ENV = "IMPACT_BENCH_FAIL"
+__all__ = [
+    "EXECUTORS",
+    "FAIL_ENV",
+    "InjectedFailureError",
+    "LocalExecutor",
+    "RayExecutor",
+    "TrialExecutor",
+    "make_executor",
+    "run_in_worker",
+    "shutdown_quietly",
+]
 EXECUTORS = ("local", "ray")
-TrialFn = Callable[[TrialRequest], TrialResult]
 Finished = tuple[TrialRequest, TrialResult]
-
-
-class InjectedFailureError(RuntimeError):
-    """Raised in place of a trial named by IMPACT_BENCH_FAIL."""
 
 
 class TrialExecutor(Protocol):
@@ -54,57 +67,33 @@ class TrialExecutor(Protocol):
     def close(self, abort: bool = False) -> None: ...
 
 
-def _one_line(exc: BaseException) -> str:
-    text = str(exc).strip()
-    return f"{type(exc).__name__}: {text}" if text else type(exc).__name__
+def run_in_worker(
+    request: TrialRequest,
+    trial_fn: TrialFn | None = None,
+    limit_s: float = DEFAULT_TRIAL_TIME_LIMIT_S,
+) -> TrialResult:
+    """What a worker process runs for one trial: `run_trial_limited` (default `trial_fn`:
+    impact's run_trial), so the trial itself runs in a child of the worker."""
+    return run_trial_limited(request, limit_s, trial_fn)
 
 
-def _injected(request: TrialRequest) -> str | None:
-    """'raise' or 'crash' when IMPACT_BENCH_FAIL names this trial."""
-    for item in os.environ.get(FAIL_ENV, "").split(","):
-        parts = item.strip().split(":")
-        if len(parts) not in (3, 4):
-            continue
-        scene, method, seed = parts[:3]
-        if (
-            scene in (request.scene, Path(request.scene).stem)
-            and method == request.method
-            and seed == str(request.seed)
-        ):
-            return parts[3] if len(parts) == 4 else "raise"
-    return None
-
-
-def run_in_worker(request: TrialRequest, trial_fn: TrialFn | None = None) -> TrialResult:
-    """What a worker process runs for one trial (default `trial_fn`: impact's run_trial)."""
-    action = _injected(request)
-    if action == "crash":
-        os._exit(70)
-    if action is not None:
-        raise InjectedFailureError(
-            f"{FAIL_ENV} asked trial {request.scene}:{request.method}:{request.seed} to fail"
-        )
-    if trial_fn is None:
-        from impact.eval.trial import run_trial
-
-        trial_fn = run_trial
-    return trial_fn(request)
-
-
-def _init_worker() -> None:
+def _init_worker(parent: int) -> None:
     """Set up a pool worker: quiet, deaf to Ctrl-C, and gone when the bench process dies.
 
     Standard output goes to /dev/null (PyBullet prints there); only errors are logged.
     Ctrl-C reaches the whole process group, but only the parent decides what it means (a
     worker killed by it would look like a crash). A worker whose parent was killed (even
-    with SIGKILL) would otherwise wait forever for work: it exits within a second.
+    with SIGKILL) would otherwise wait forever for work: it exits within a second. `parent`
+    is the bench's pid, passed in: one killed while this worker started is gone already,
+    and os.getppid() would name the process that adopted the worker instead.
     """
     devnull = os.open(os.devnull, os.O_WRONLY)
     os.dup2(devnull, 1)
     os.close(devnull)
     logging.basicConfig(level=logging.ERROR, format="worker %(name)s: %(message)s")
     signal.signal(signal.SIGINT, signal.SIG_IGN)
-    parent = os.getppid()
+    if os.getppid() != parent:
+        os._exit(1)
 
     def watch() -> None:
         while os.getppid() == parent:
@@ -117,23 +106,33 @@ def _init_worker() -> None:
 class LocalExecutor:
     """A pool of worker processes on this machine (spawn context, non-daemonic workers).
 
-    At most `workers` trials are in flight, so when a worker dies the trials it may have
-    taken down are known: they are run again one at a time, and the one that kills its
-    worker alone is recorded as an error. Workers are ordinary (non-daemonic) processes,
-    since the sampling planners fork a child for each OMPL solve.
+    Each worker forks a child per trial (`run_in_worker`), so a trial that crashes or hangs
+    takes down only that child. At most `workers` trials are in flight, so when a worker
+    itself dies (the OOM killer, a signal from outside) the trials it may have taken down
+    are known: they are run again one at a time, and the one that kills its worker alone is
+    recorded as an error. Workers are ordinary (non-daemonic) processes, since they fork.
     """
 
     name = "local"
 
-    def __init__(self, workers: int | None = None, trial_fn: TrialFn | None = None):
+    def __init__(
+        self,
+        workers: int | None = None,
+        trial_fn: TrialFn | None = None,
+        time_limit_s: float = DEFAULT_TRIAL_TIME_LIMIT_S,
+    ):
         self.workers = max(1, workers or os.cpu_count() or 1)
         self._trial_fn = trial_fn
+        self.time_limit_s = check_time_limit(time_limit_s)
         self._pool: ProcessPoolExecutor | None = None
 
     def _new_pool(self) -> ProcessPoolExecutor:
         self.close()
         self._pool = ProcessPoolExecutor(
-            max_workers=self.workers, mp_context=mp.get_context("spawn"), initializer=_init_worker
+            max_workers=self.workers,
+            mp_context=mp.get_context("spawn"),
+            initializer=_init_worker,
+            initargs=(os.getpid(),),
         )
         return self._pool
 
@@ -159,7 +158,7 @@ class LocalExecutor:
         suspects: list[TrialRequest] = []
         while True:
             while len(in_flight) < self.workers and (request := next(queue, None)) is not None:
-                in_flight[pool.submit(run_in_worker, request, self._trial_fn)] = request
+                in_flight[self._submit(pool, request)] = request
             if not in_flight:
                 return
             done, _ = wait(in_flight, return_when=FIRST_COMPLETED)
@@ -179,12 +178,15 @@ class LocalExecutor:
                 suspects = []
                 pool = self._pool or self._new_pool()
 
+    def _submit(self, pool: ProcessPoolExecutor, request: TrialRequest) -> Future[TrialResult]:
+        return pool.submit(run_in_worker, request, self._trial_fn, self.time_limit_s)
+
     def _isolate(self, suspects: list[TrialRequest]) -> Iterator[Finished]:
         log.warning("a worker process died; running %d trial(s) one at a time", len(suspects))
         for request in suspects:
             pool = self._new_pool()
             try:
-                result = pool.submit(run_in_worker, request, self._trial_fn).result()
+                result = self._submit(pool, request).result()
             except BrokenProcessPool:
                 self.close()
                 result = error_result(
@@ -209,7 +211,9 @@ class RayExecutor:
         address: str | None = None,
         workers: int | None = None,
         trial_fn: TrialFn | None = None,
+        time_limit_s: float = DEFAULT_TRIAL_TIME_LIMIT_S,
     ):
+        self.time_limit_s = check_time_limit(time_limit_s)
         try:
             import ray
         except ImportError as exc:
@@ -249,7 +253,7 @@ class RayExecutor:
 
     def run(self, requests: Iterable[TrialRequest]) -> Iterator[Finished]:
         ray = self._ray
-        refs = {self._remote.remote(r, self._trial_fn): r for r in requests}
+        refs = {self._remote.remote(r, self._trial_fn, self.time_limit_s): r for r in requests}
         self._pending = list(refs)
         while refs:
             done, _ = ray.wait(list(refs), num_returns=1)
@@ -263,15 +267,20 @@ class RayExecutor:
 
 
 def make_executor(
-    name: str, workers: int | None = None, address: str | None = None, trial_fn=None
+    name: str,
+    workers: int | None = None,
+    address: str | None = None,
+    trial_fn: TrialFn | None = None,
+    time_limit_s: float = DEFAULT_TRIAL_TIME_LIMIT_S,
 ) -> TrialExecutor:
-    """The executor `--executor NAME` names (InputError for an unknown one)."""
+    """The executor `--executor NAME` names (InputError for an unknown one); every trial
+    runs under `time_limit_s` wall-clock seconds."""
     if name == "local":
         if address is not None:
             raise InputError("--address is for --executor ray")
-        return LocalExecutor(workers, trial_fn)
+        return LocalExecutor(workers, trial_fn, time_limit_s)
     if name == "ray":
-        return RayExecutor(address, workers, trial_fn)
+        return RayExecutor(address, workers, trial_fn, time_limit_s)
     raise InputError(f"--executor {name!r}: expected one of {', '.join(EXECUTORS)}")
 
 

@@ -5,11 +5,16 @@ method), `ablation.md` / `ablation.csv` (Table II, when a `*_samecost` method wa
 `by_scene.csv` (success rate, scene x method) and `success.png` (success rate per method
 with 95% Wilson intervals). Statistics (docs/architecture.md, "Benchmark runs"):
 
-- a method's trials are all its stored trials for the chosen cost provider, errors included;
-  reach and success rates are over all of them (an error trial is a failure);
+- a method's trials are all its stored trials for the chosen cost provider, errors and
+  trials stopped at the wall-clock limit included; reach and success rates are over all of
+  them (an error or a wall-clock stop is a failure);
 - path cost, contact duration and unsafe displacement are means over the trials that ran
-  (not errors); unsafe displacement per trial is the largest of its unsafe objects';
+  to their end (`TrialResult.measured`: not errors, not stopped at the wall-clock limit);
+  unsafe displacement per trial is the largest of its unsafe objects';
 - the success interval is Wilson's score interval at 95 % (z = 1.959964).
+
+The report only reads `results.sqlite` (opened read-only); `--costs` must name a provider
+some stored trial used.
 """
 
 from __future__ import annotations
@@ -23,7 +28,7 @@ from pathlib import Path
 
 from impact.errors import InputError
 from impact.eval.methods import GROUPS, METHODS, CostSource
-from impact.eval.result import TrialEnd, TrialResult
+from impact.eval.result import WALL_CLOCK_LIMIT, TrialEnd, TrialResult
 from impact.eval.store import DB_NAME, ResultStore, StoredTrial
 
 Z95 = 1.959963984540054  # standard normal quantile at 0.975
@@ -85,6 +90,7 @@ class MethodRow:
     method: str
     trials: int  # stored trials, errors included
     errors: int
+    time_limited: int  # stopped at the wall-clock limit (failures, out of the means)
     reach_rate: float
     path_cost: float
     contact_duration: float  # seconds
@@ -110,13 +116,14 @@ def _mean(values: Sequence[float]) -> float:
 def method_row(method: str, results: Sequence[TrialResult]) -> MethodRow:
     """Table I's numbers for one method's trials."""
     n = len(results)
-    ran = [r for r in results if r.ended is not TrialEnd.ERROR]
+    ran = [r for r in results if r.measured]
     successes = sum(r.success for r in results)
     low, high = wilson_interval(successes, n)
     return MethodRow(
         method=method,
         trials=n,
-        errors=n - len(ran),
+        errors=sum(r.ended is TrialEnd.ERROR for r in results),
+        time_limited=sum(r.status == WALL_CLOCK_LIMIT for r in results),
         reach_rate=sum(r.reach_target for r in results) / n if n else math.nan,
         path_cost=_mean([r.path_cost for r in ran]),
         contact_duration=_mean([r.contact_duration for r in ran]),
@@ -137,6 +144,10 @@ def method_order(methods: Iterable[str]) -> list[str]:
 def choose_costs(store: ResultStore, trials: Sequence[StoredTrial], costs: str | None) -> str:
     """The cost provider to report: given, else the latest bench run's, else the only one."""
     if costs is not None:
+        present = sorted({t.key.costs for t in trials} - {""})
+        if trials and costs not in present:  # (no trials at all: "no finished trials" says so)
+            have = ", ".join(present) if present else "none (only methods without object costs)"
+            raise InputError(f"--costs {costs!r}: no stored trial used it; providers: {have}")
         return costs
     runs = store.runs()
     if runs:
@@ -237,6 +248,12 @@ def _provenance_lines(trials: Sequence[StoredTrial], costs: str) -> list[str]:
         f"{len(trials)} trials on {len(scenes)} scene(s): {', '.join(scenes)}.",
         f"Cost provider: `{costs or 'none'}`. Git revision(s): {', '.join(revisions)}.",
     ]
+    stopped = sum(t.result.status == WALL_CLOCK_LIMIT for t in trials)
+    if stopped:
+        lines.append(
+            f"{stopped} trial(s) stopped at the wall-clock limit (`--trial-time-limit`): "
+            "counted as failures, left out of the means."
+        )
     if len(hashes) > len(pairs):
         lines.append(
             "**Warning:** some (scene, method) pairs mix trials of several configurations "
@@ -369,9 +386,11 @@ def success_figure(rows: Sequence[MethodRow], path: Path) -> Path:
 
 
 def write_report(out: Path, costs: str | None = None) -> Report:
-    """Rebuild every table and figure of `out` from `out/results.sqlite`."""
+    """Rebuild every table and figure of `out` from `out/results.sqlite` (read only)."""
     out = Path(out)
-    with ResultStore(out / DB_NAME, create=False) as store:
+    if out.exists() and not out.is_dir():
+        raise InputError(f"{out}: not a folder (give the --out folder of an `impact bench`)")
+    with ResultStore(out / DB_NAME, readonly=True) as store:
         every = store.trials()
         chosen = choose_costs(store, every, costs)
     trials = select_trials(every, chosen)

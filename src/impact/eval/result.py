@@ -15,8 +15,12 @@ class TrialEnd(StrEnum):
     MISSED = "missed"  # executed the whole path, but the gripper did not reach the target
     NO_PLAN = "no_plan"  # the planner returned no plan
     STUCK = "stuck"  # execution stopped making progress short of the target
-    TIME_LIMIT = "time_limit"  # execution ran out of simulated time short of the target
+    TIME_LIMIT = "time_limit"  # ran out of simulated time short of the target, or of the
+    # wall-clock limit (`--trial-time-limit`; then `status` is WALL_CLOCK_LIMIT)
     ERROR = "error"  # the trial raised; see `error`
+
+
+WALL_CLOCK_LIMIT = "wall_clock_limit"  # the status of a trial stopped by its wall-clock limit
 
 
 class TrialRequest(BaseModel):
@@ -39,8 +43,8 @@ class TrialResult(BaseModel):
     method: str
     seed: int
     costs: str = ""  # provider string the trial used ("" for methods without costs)
-    status: str  # the planner's PlanStatus value, or "error"
-    plan_message: str = ""  # the planner's own word on why, for every status but "found"
+    status: str  # the planner's PlanStatus value, "error", or WALL_CLOCK_LIMIT
+    plan_message: str = ""  # why, for every status but "found" (the planner's own word)
     ended: TrialEnd
     reach_target: bool = False
     path_cost: float = 0.0  # Σ reference costs of touched non-target objects
@@ -57,6 +61,12 @@ class TrialResult(BaseModel):
     warnings: list[str] = Field(default_factory=list)
     error: str | None = None
 
+    @property
+    def measured(self) -> bool:
+        """True when the trial ran to its end: not an error, not stopped by the wall clock
+        (those have no metrics; the report counts them as failures, out of the means)."""
+        return self.ended is not TrialEnd.ERROR and self.status != WALL_CLOCK_LIMIT
+
 
 def error_result(request: TrialRequest, message: str) -> TrialResult:
     """The record of a trial that raised instead of producing a result: its first line."""
@@ -68,4 +78,18 @@ def error_result(request: TrialRequest, message: str) -> TrialResult:
         status="error",
         ended=TrialEnd.ERROR,
         error=message.splitlines()[0] if message else "error",
+    )
+
+
+def time_limit_result(request: TrialRequest, limit_s: float) -> TrialResult:
+    """The record of a trial stopped at its wall-clock limit (seconds): a failure, not an
+    error; its metrics were never measured."""
+    return TrialResult(
+        scene=request.scene,
+        method=request.method,
+        seed=request.seed,
+        costs=request.costs,
+        status=WALL_CLOCK_LIMIT,
+        plan_message=f"wall-clock limit of {limit_s:g} s reached",
+        ended=TrialEnd.TIME_LIMIT,
     )

@@ -12,21 +12,24 @@
   start and end, how many trials it planned, skipped, ran and how many were errors.
 
 The file is in WAL mode and written by one process, one commit per trial, so a run killed
-at any moment (SIGKILL included) keeps every trial that finished before it.
+at any moment (SIGKILL included) keeps every trial that finished before it. `impact report`
+opens it read-only (`readonly=True`: SQLite's `mode=ro`, no schema setup, nothing written).
+A file that is not SQLite, or whose pages are damaged (`PRAGMA quick_check`), is refused
+with an InputError naming it, before anything is written to it.
 """
 
 from __future__ import annotations
 
 import json
 import sqlite3
-from collections.abc import Iterator
+from collections.abc import Callable, Iterator
 from dataclasses import dataclass
 from datetime import UTC, datetime
 from pathlib import Path
-from typing import Any, get_origin
+from typing import Any, TypeVar, get_origin
 
 from impact.errors import InputError
-from impact.eval.result import TrialResult
+from impact.eval.result import WALL_CLOCK_LIMIT, TrialResult
 
 DB_NAME = "results.sqlite"
 FORMAT = 1  # PRAGMA user_version; bump when a column changes meaning
@@ -115,20 +118,48 @@ def _json(value: Any) -> str:
     return json.dumps(value, sort_keys=True, separators=(",", ":"))
 
 
-class ResultStore:
-    """The SQLite file of a bench run folder. Use as a context manager, from one process."""
+T = TypeVar("T")
+_KEEP = "left unchanged; move it away to start a new one"
 
-    def __init__(self, path: Path, create: bool = True):
+
+def _unreadable(path: Path, exc: Exception) -> InputError:
+    """The one-line InputError for a file SQLite (or this format) cannot read."""
+    text = str(exc)
+    if "file is not a database" in text:
+        return InputError(f"{path}: not a results database: not an SQLite database ({_KEEP})")
+    if "malformed" in text or "corrupt" in text:
+        return InputError(f"{path}: damaged results database: {text} ({_KEEP})")
+    return InputError(f"{path}: cannot read the results database: {text} ({_KEEP})")
+
+
+class ResultStore:
+    """The SQLite file of a bench run folder. Use as a context manager, from one process.
+
+    `create=False`: the file must exist. `readonly=True` (implies it): open with SQLite's
+    `mode=ro` and write nothing, not even the schema; a file without tables reads as empty.
+    """
+
+    def __init__(self, path: Path, create: bool = True, readonly: bool = False):
         self.path = Path(path)
-        if not create and not self.path.is_file():
+        self.readonly = readonly
+        if (readonly or not create) and not self.path.is_file():
             raise InputError(f"{self.path}: no results database (run `impact bench` first)")
-        self.path.parent.mkdir(parents=True, exist_ok=True)
-        self._db = sqlite3.connect(self.path, timeout=30.0)
+        try:
+            if readonly:
+                uri = f"{self.path.resolve().as_uri()}?mode=ro"
+                self._db = sqlite3.connect(uri, uri=True, timeout=30.0)
+            else:
+                self.path.parent.mkdir(parents=True, exist_ok=True)
+                self._db = sqlite3.connect(self.path, timeout=30.0)
+        except (OSError, sqlite3.Error) as exc:
+            raise _unreadable(self.path, exc) from None
         try:
             self._setup()
-        except sqlite3.DatabaseError as exc:
+        except (sqlite3.Error, InputError) as exc:
             self._db.close()
-            raise InputError(f"{self.path}: not a results database ({exc})") from exc
+            if isinstance(exc, InputError):
+                raise
+            raise _unreadable(self.path, exc) from None
 
     def __enter__(self) -> ResultStore:
         return self
@@ -139,16 +170,31 @@ class ResultStore:
     def close(self) -> None:
         self._db.close()
 
+    def _reading(self, what: Callable[[], T]) -> T:
+        """`what()`, with a damaged file's sqlite3 or JSON error as one InputError line."""
+        try:
+            return what()
+        except (sqlite3.DatabaseError, ValueError) as exc:  # ValueError: JSON, validation
+            raise _unreadable(self.path, exc) from None
+
     # ---- schema
     def _setup(self) -> None:
         db = self._db
         version = db.execute("PRAGMA user_version").fetchone()[0]
-        tables = {r[0] for r in db.execute("SELECT name FROM sqlite_master WHERE type='table'")}
-        if tables and version != FORMAT:
+        self._tables = {
+            r[0] for r in db.execute("SELECT name FROM sqlite_master WHERE type='table'")
+        }
+        if self._tables and version != FORMAT:
             raise InputError(
                 f"{self.path}: written in store format {version}, this impact reads format "
                 f"{FORMAT}; use another --out folder"
             )
+        # Before anything is written: a damaged page would take the rows after it with it.
+        problems = [r[0] for r in db.execute("PRAGMA quick_check")]
+        if problems != ["ok"]:
+            raise sqlite3.DatabaseError(f"database disk image is malformed: {problems[0]}")
+        if self.readonly:
+            return
         db.execute("PRAGMA journal_mode=WAL")
         db.execute("PRAGMA synchronous=NORMAL")  # WAL + NORMAL: a commit survives a crash
         key = "scene TEXT NOT NULL, method TEXT NOT NULL, seed INTEGER NOT NULL, "
@@ -173,21 +219,30 @@ class ResultStore:
                     db.execute(f"ALTER TABLE trials ADD COLUMN {column} {sql_type}")
             if version != FORMAT:
                 db.execute(f"PRAGMA user_version = {FORMAT}")
+        self._tables = {"trials", "runs"}
 
     @property
     def journal_mode(self) -> str:
         return self._db.execute("PRAGMA journal_mode").fetchone()[0]
 
     # ---- trials
+    def _keys(self, where: str = "", *args: object) -> set[TrialKey]:
+        if "trials" not in self._tables:
+            return set()
+        query = f"SELECT {', '.join(KEY_COLUMNS)} FROM trials {where}"
+        return self._reading(lambda: {TrialKey(*r) for r in self._db.execute(query, args)})
+
     def finished_keys(self) -> set[TrialKey]:
         """Keys of every stored trial."""
-        rows = self._db.execute(f"SELECT {', '.join(KEY_COLUMNS)} FROM trials")
-        return {TrialKey(*r) for r in rows}
+        return self._keys()
 
     def error_keys(self) -> set[TrialKey]:
         """Keys of stored trials that ended in an error."""
-        rows = self._db.execute(f"SELECT {', '.join(KEY_COLUMNS)} FROM trials WHERE ended='error'")
-        return {TrialKey(*r) for r in rows}
+        return self._keys("WHERE ended='error'")
+
+    def time_limited_keys(self) -> set[TrialKey]:
+        """Keys of stored trials stopped at the wall-clock limit (`--trial-time-limit`)."""
+        return self._keys("WHERE status=?", WALL_CLOCK_LIMIT)
 
     def add(
         self,
@@ -225,7 +280,9 @@ class ResultStore:
 
     def trials(self) -> list[StoredTrial]:
         """Every stored trial, in key order."""
-        return list(self._iter_trials())
+        if "trials" not in self._tables:
+            return []
+        return self._reading(lambda: list(self._iter_trials()))
 
     def _iter_trials(self) -> Iterator[StoredTrial]:
         self._db.row_factory = sqlite3.Row
@@ -272,14 +329,20 @@ class ResultStore:
 
     def runs(self) -> list[RunRecord]:
         """Every recorded invocation, oldest first."""
-        rows = self._db.execute(
-            "SELECT id, started_at, ended_at, status, arguments, provenance, host_cores, "
-            "planned, skipped, ran, errors FROM runs ORDER BY id"
-        )
-        return [
-            RunRecord(r[0], r[1], r[2], r[3], json.loads(r[4]), json.loads(r[5]), *r[6:])
-            for r in rows
-        ]
+        if "runs" not in self._tables:
+            return []
+
+        def read() -> list[RunRecord]:
+            rows = self._db.execute(
+                "SELECT id, started_at, ended_at, status, arguments, provenance, host_cores, "
+                "planned, skipped, ran, errors FROM runs ORDER BY id"
+            )
+            return [
+                RunRecord(r[0], r[1], r[2], r[3], json.loads(r[4]), json.loads(r[5]), *r[6:])
+                for r in rows
+            ]
+
+        return self._reading(read)
 
 
 def _key_tuple(key: TrialKey) -> tuple[str, str, int, str, str]:
@@ -289,18 +352,20 @@ def _key_tuple(key: TrialKey) -> tuple[str, str, int, str, str]:
 def _stored(row: sqlite3.Row) -> StoredTrial:
     key = TrialKey(*(row[c] for c in KEY_COLUMNS))
     fields: dict[str, Any] = {"scene": key.scene, "method": key.method, "seed": key.seed}
+    have = set(row.keys())
     for name in TrialResult.model_fields:
-        if name in _FROM_KEY:
-            continue
-        value = row[_RENAMED.get(name, name)]
+        column = _RENAMED.get(name, name)
+        if name in _FROM_KEY or column not in have:
+            continue  # a column newer than the file (read-only: not added): the default
+        value = row[column]
         if value is None:
             continue  # a column added after this row was written: the model's default
         fields[name] = json.loads(value) if name in _JSON_FIELDS else value
     return StoredTrial(
         key=key,
         result=TrialResult.model_validate(fields),
-        git_revision=row["git_revision"] or "unknown",
-        versions=json.loads(row["versions"] or "{}"),
-        finished_at=row["finished_at"] or "",
-        run_id=row["run_id"],
+        git_revision=(row["git_revision"] if "git_revision" in have else None) or "unknown",
+        versions=json.loads((row["versions"] if "versions" in have else None) or "{}"),
+        finished_at=(row["finished_at"] if "finished_at" in have else None) or "",
+        run_id=row["run_id"] if "run_id" in have else None,
     )

@@ -16,6 +16,7 @@ from __future__ import annotations
 import itertools
 import math
 import multiprocessing as mp
+import os
 import time
 from dataclasses import dataclass
 
@@ -36,6 +37,7 @@ from impact.planning.types import (
     ToolWaypoint,
 )
 from impact.planning.waypoints import FINGERTIP_BELOW_TOOL_M, approach_point, touch_height_m
+from impact.processes import die_with_parent
 from impact.robot.occupancy import arm_meets, wrist_meets
 
 MAX_GOAL_STATES = 48
@@ -158,8 +160,12 @@ def build_grids(problem: PlanProblem, opts: SamplingOptions) -> _Grids:
     return _Grids(origin, g.cell_m, blocked, cost, pts)
 
 
-def _solve_in_child(conn, grids: _Grids, start, opts: SamplingOptions, seed: int, time_s: float):
-    """Runs in the forked child: set OMPL's seed, solve, send (status, path, cost, iters)."""
+def _solve_in_child(
+    conn, grids: _Grids, start, opts: SamplingOptions, seed: int, time_s: float, parent: int
+):
+    """Runs in the forked child: set OMPL's seed, solve, send (status, path, cost, iters).
+    It dies with its parent (a trial stopped at its wall-clock limit is SIGKILLed)."""
+    die_with_parent(parent)
     try:
         from ompl import base as ob
         from ompl import geometric as og
@@ -278,7 +284,7 @@ class SamplingPlanner:
         parent, child = ctx.Pipe(duplex=False)
         proc = ctx.Process(
             target=_solve_in_child,
-            args=(child, grids, start, opts, seed, problem.budget.time_s),
+            args=(child, grids, start, opts, seed, problem.budget.time_s, os.getpid()),
             daemon=True,
         )
         proc.start()

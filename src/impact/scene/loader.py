@@ -16,6 +16,7 @@ from impact.scene.validate import scene_problems
 
 LIBRARY_PACKAGE = "impact.scene"
 LIBRARY_FOLDER = "library"
+MAX_SCENE_BYTES = 1_000_000  # the bundled scene files are 1-3 kB
 
 
 class _UniqueKeyLoader(yaml.SafeLoader):
@@ -41,6 +42,11 @@ def _construct_mapping(loader: yaml.SafeLoader, node: yaml.MappingNode, deep: bo
     keys = set()
     for key_node, _ in node.value:
         key = loader.construct_object(key_node, deep=deep)
+        if not isinstance(key, str | int | float | bool) and key is not None:
+            line = key_node.start_mark.line + 1
+            raise yaml.constructor.ConstructorError(
+                None, None, f"a key must be plain text (line {line})", key_node.start_mark
+            )
         if key in keys:
             line = key_node.start_mark.line + 1
             raise yaml.constructor.ConstructorError(
@@ -63,16 +69,26 @@ def bundled_scene_names() -> tuple[str, ...]:
     return tuple(sorted(p.stem for p in library_dir().glob("*.yaml")))
 
 
+def _file_problem(source: str | Path, message: str) -> SceneError:
+    return SceneError([SceneProblem(str(source), None, "file", message)])
+
+
 def scene_path(source: str | Path) -> Path:
     """The file behind a bundled scene name or a path (SceneError when neither exists)."""
     path = Path(source)
-    if path.suffix in (".yaml", ".yml") or path.exists():
-        if not path.is_file():
-            raise SceneError([SceneProblem(str(source), None, "file", "no such scene file")])
-        return path
-    bundled = library_dir() / f"{source}.yaml"
-    if bundled.is_file():
-        return bundled
+    try:
+        exists = path.exists()
+        if path.suffix in (".yaml", ".yml") or exists:
+            if path.is_dir():
+                raise _file_problem(source, "is a folder, not a scene file")
+            if not path.is_file():
+                raise _file_problem(source, "no such scene file")
+            return path
+        bundled = library_dir() / f"{source}.yaml"
+        if bundled.is_file():
+            return bundled
+    except OSError as exc:  # a name too long for the file system, and the like
+        raise _file_problem(source, f"not a usable path ({exc.strerror or exc})") from None
     names = ", ".join(bundled_scene_names()[:5])
     raise SceneError(
         [
@@ -89,6 +105,8 @@ def scene_path(source: str | Path) -> Path:
 
 def parse_scene(text: str, file: str, cache_dir: Path | None = None) -> SceneSpec:
     """Parse and validate YAML text; raises SceneError listing every problem."""
+    if len(text) > MAX_SCENE_BYTES:
+        raise _file_problem(file, _too_large(len(text)))
     try:
         data = yaml.load(text, Loader=_UniqueKeyLoader)
     except yaml.YAMLError as exc:
@@ -96,6 +114,13 @@ def parse_scene(text: str, file: str, cache_dir: Path | None = None) -> SceneSpe
         where = f" at line {mark.line + 1}, column {mark.column + 1}" if mark else ""
         reason = getattr(exc, "problem", None) or str(exc).splitlines()[0]
         problem = SceneProblem(file, None, "yaml", f"not valid YAML{where}: {reason}")
+        raise SceneError([problem]) from None
+    except RecursionError:
+        problem = SceneProblem(file, None, "yaml", "nested too deeply to be a scene file")
+        raise SceneError([problem]) from None
+    except Exception as exc:  # PyYAML's constructors raise others: a date like 2021-02-30,
+        # or `!!timestamp` on a value that is none (AttributeError)
+        problem = SceneProblem(file, None, "yaml", f"a value YAML cannot read: {exc}")
         raise SceneError([problem]) from None
     if not isinstance(data, dict):
         kind = type(data).__name__ if data is not None else "an empty file"
@@ -114,10 +139,17 @@ def load_scene(source: str | Path, cache_dir: Path | None = None) -> SceneSpec:
     """Load a bundled scene by name, or a scene file by path; raises SceneError."""
     path = scene_path(source)
     try:
+        size = path.stat().st_size
+        if size > MAX_SCENE_BYTES:
+            raise _file_problem(path, _too_large(size))
         text = path.read_text(encoding="utf-8")
     except (OSError, UnicodeDecodeError) as exc:
-        raise SceneError([SceneProblem(str(path), None, "file", f"cannot read: {exc}")]) from None
+        raise _file_problem(path, f"cannot read: {exc}") from None
     return parse_scene(text, str(path), cache_dir)
+
+
+def _too_large(size: int) -> str:
+    return f"is {size / 1e6:.1f} MB; a scene file may hold at most {MAX_SCENE_BYTES / 1e6:g} MB"
 
 
 def check_scene(source: str | Path) -> list[SceneProblem]:
@@ -147,5 +179,7 @@ def _pydantic_problems(exc: ValidationError, data: dict[str, Any], file: str) ->
             msg = "unknown key"
         elif err["type"] == "missing":
             msg = "required key is missing"
+        elif err["type"] == "value_error":
+            msg = msg.removeprefix("Value error, ")
         problems.append(SceneProblem(file, obj_name, field, msg))
     return problems

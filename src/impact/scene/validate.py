@@ -9,10 +9,11 @@ from shapely import affinity
 from shapely.geometry import Point, box
 
 from impact.robot.hand import GRIPPER
+from impact.robot.kinematics import planar_ik
 from impact.scene.assets import UnknownAssetError, get_asset
 from impact.scene.errors import SceneProblem
 from impact.scene.placement import interpenetrating_pairs, resolve_placements
-from impact.scene.spec import MAX_TARGET_REACH_M, START_HEIGHT_M, SceneSpec
+from impact.scene.spec import MAX_TARGET_REACH_M, START_HEIGHT_M, START_REACH_M, SceneSpec
 
 WORKSPACE_TOLERANCE_M = 0.001
 START_MARGIN_M = 0.01  # an object's top must stay this far below the fingertips at the start
@@ -74,6 +75,10 @@ def scene_problems(spec: SceneSpec, file: str, cache_dir: Path | None = None) ->
     sx, sy, _ = spec.start
     if not (ws.x[0] <= sx <= ws.x[1] and ws.y[0] <= sy <= ws.y[1]):
         add(None, "start", f"start ({sx:.3f}, {sy:.3f}) is outside the workspace")
+    else:
+        message = _start_unreachable(spec)
+        if message:
+            add(None, "start", message)
 
     if problems or not stack_ok:
         return problems  # geometry needs known assets and a well-formed support graph
@@ -110,6 +115,23 @@ def scene_problems(spec: SceneSpec, file: str, cache_dir: Path | None = None) ->
                 f"{MAX_TARGET_REACH_M} m",
             )
     return problems
+
+
+def _start_unreachable(spec: SceneSpec) -> str | None:
+    """What is wrong when the arm cannot hold the gripper at the start pose, else None."""
+    sx, sy, syaw = spec.start
+    reach = math.hypot(sx, sy)
+    low, high = START_REACH_M
+    if not low <= reach <= high:
+        return (
+            f"start ({sx:.3f}, {sy:.3f}) is {reach:.3f} m from the robot's base axis; "
+            f"starts must be {low:.2f}-{high:.2f} m from it"
+        )
+    position = (sx, sy, START_HEIGHT_M)
+    yaws = (math.radians(syaw), math.radians(syaw) + math.pi)  # the hand is symmetric
+    if all(planar_ik(position, yaw) is None for yaw in yaws):
+        return f"the arm cannot hold the gripper at the start pose at yaw {syaw:g} degrees"
+    return None
 
 
 def _start_inside(spec: SceneSpec, placements) -> list[tuple[str, str]]:

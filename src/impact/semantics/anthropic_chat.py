@@ -6,18 +6,33 @@ import base64
 
 import numpy as np
 
-from impact.semantics.chat import ChatProvider, Reply, Turn, keyed_sdk
+from impact.semantics.chat import ChatProvider, Reply, Turn, keyed_sdk, shown, token_count
 from impact.semantics.config import CostConfig
+from impact.semantics.deadline import obey_deadlines
+from impact.semantics.errors import ProtocolError
 from impact.semantics.model import CostRequest
 
 DEFAULT_MODEL = "claude-sonnet-4-5"
 KEY_ENV = "ANTHROPIC_API_KEY"
 
 
+def _text(response: object) -> str:
+    """The text blocks of a message, joined; ProtocolError when the body is not a message."""
+    content = getattr(response, "content", None)
+    if not isinstance(content, list):
+        raise ProtocolError(shown(response))
+    texts = [getattr(block, "text", None) for block in content]
+    kinds = [getattr(block, "type", None) for block in content]
+    if any(k == "text" and not isinstance(t, str) for k, t in zip(kinds, texts, strict=True)):
+        raise ProtocolError("a message with a text block that holds no text")
+    return "".join(t for k, t in zip(kinds, texts, strict=True) if k == "text")
+
+
 class AnthropicProvider(ChatProvider):
     """Messages with the image first, then the prompt; the JSON shape is asked in the text."""
 
     kind = "anthropic"
+    protocol = "the Anthropic Messages API"
 
     def __init__(
         self, model: str, config: CostConfig, rng: np.random.Generator | None = None
@@ -27,8 +42,14 @@ class AnthropicProvider(ChatProvider):
         super().__init__(model, config, secrets=(key,), rng=rng)
         self._key_env = key_env
         self._sdk = sdk
+        http_client = sdk.DefaultHttpxClient()  # the SDK's defaults, env proxies included
+        obey_deadlines(http_client)
         self._client = sdk.Anthropic(
-            api_key=key, base_url=config.base_url, timeout=config.timeout_s, max_retries=0
+            api_key=key,
+            base_url=config.base_url,
+            timeout=config.timeout_s,
+            max_retries=0,
+            http_client=http_client,
         )
 
     def _messages(self, turns: list[Turn], request: CostRequest) -> list[dict]:
@@ -60,14 +81,11 @@ class AnthropicProvider(ChatProvider):
             messages=self._messages(turns, request),
             **options,
         )
-        text = "".join(
-            getattr(block, "text", "") for block in response.content if block.type == "text"
-        )
-        usage = response.usage
+        usage = getattr(response, "usage", None)
         return Reply(
-            text,
-            input_tokens=int(getattr(usage, "input_tokens", 0) or 0),
-            output_tokens=int(getattr(usage, "output_tokens", 0) or 0),
+            _text(response),
+            input_tokens=token_count(usage, "input_tokens"),
+            output_tokens=token_count(usage, "output_tokens"),
         )
 
     def _is_timeout(self, exc: BaseException) -> bool:

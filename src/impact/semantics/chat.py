@@ -3,11 +3,16 @@
 A provider subclass only sends a conversation through its SDK (`_send`) and says which of its
 SDK's exceptions are transient (`_classify`), timeouts (`_is_timeout`) or carry an HTTP status
 (`_status`). Retries, validation, the repair turn and error messages live here.
+
+Each HTTP attempt runs under one total deadline of `timeout_s` (connect, send and every read;
+`deadline.py`); retries get a fresh one. Everything a server sent is redacted (`redact`: the
+API key and any quoted credential) before it is kept in an answer, logged or raised.
 """
 
 from __future__ import annotations
 
 import importlib
+import json
 import logging
 import os
 import time
@@ -17,12 +22,21 @@ from types import ModuleType
 from typing import ClassVar, Literal
 
 import numpy as np
+from pydantic import ValidationError
 
 from impact.semantics.config import CostConfig
-from impact.semantics.errors import AnswerError, CostError, CostInputError, redact
+from impact.semantics.deadline import request_deadline
+from impact.semantics.errors import (
+    AnswerError,
+    CostError,
+    CostInputError,
+    ProtocolError,
+    redact,
+)
 from impact.semantics.model import CostAnswer, CostRequest
 from impact.semantics.parse import parse_costs
 from impact.semantics.prompt import repair_message
+from impact.semantics.redaction import redact_sdk_logs
 from impact.semantics.retry import (
     CallFailedError,
     Transient,
@@ -82,10 +96,28 @@ class Reply:
     output_tokens: int = 0
 
 
+def shown(value: object, limit: int = 80) -> str:
+    """What a server sent instead of the protocol, shortened for an error message."""
+    if isinstance(value, str | bytes):
+        text = value if isinstance(value, str) else value.decode("utf-8", "replace")
+        text = " ".join(text.split())
+        text = text if len(text) <= limit else text[:limit] + "..."
+        return f"a text body {text!r}"
+    return f"a {type(value).__name__} without the expected fields"
+
+
+def token_count(usage: object, field: str) -> int:
+    """A token count of a reply's `usage`, 0 when the server does not report one."""
+    value = getattr(usage, field, 0)
+    return value if isinstance(value, int) and not isinstance(value, bool) and value > 0 else 0
+
+
 class ChatProvider(ABC):
-    """A VLM behind an SDK; `name` is `kind:model`."""
+    """A VLM behind an SDK; `name` is `kind:model`; `protocol` is the API it speaks, named in
+    the error when a server answers something else."""
 
     kind: ClassVar[str]
+    protocol: ClassVar[str]
 
     def __init__(
         self,
@@ -103,6 +135,9 @@ class ChatProvider(ABC):
     @property
     def name(self) -> str:
         return f"{self.kind}:{self.model}"
+
+    def _redact(self, text: str) -> str:
+        return redact(text, self._secrets)
 
     # -- the SDK-specific part ------------------------------------------------------------
     @abstractmethod
@@ -146,7 +181,13 @@ class ChatProvider(ABC):
             )
         if failed.transient is not None:
             return CostError(self.name, f"{failed.transient.what}; gave up after {tries}")
-        detail = redact(" ".join(str(exc).split())[:300], self._secrets)
+        detail = self._redact(" ".join(str(exc).split())[:300])
+        if isinstance(exc, ProtocolError):
+            where = f"at {self.config.base_url} " if self.config.base_url else ""
+            hint = "; check --base-url" if self.config.base_url else ""
+            return CostError(
+                self.name, f"the server {where}did not answer as {self.protocol} ({detail}){hint}"
+            )
         status = self._status(exc)
         if status is not None and status[0] in (401, 403):
             where = f" in {self._key_env}" if self._key_env else ""
@@ -160,10 +201,28 @@ class ChatProvider(ABC):
             )
         return CostError(self.name, f"request failed: {type(exc).__name__}: {detail}")
 
+    def _attempt(self, turns: list[Turn], request: CostRequest) -> Reply:
+        """One HTTP attempt within the total deadline; a reply that is not the protocol (a
+        body the SDK could not decode, or one without the expected fields) is ProtocolError."""
+        redact_sdk_logs(self._secrets)  # here: the HTTP libraries import modules lazily
+        with request_deadline(self.config.timeout_s):
+            try:
+                return self._send(turns, request)
+            except RecursionError:
+                raise ProtocolError("a JSON body nested too deeply to read") from None
+            except (json.JSONDecodeError, UnicodeDecodeError) as exc:
+                raise ProtocolError(f"a body that is not JSON: {exc}") from None
+            except ValidationError as exc:  # the SDK's own response model (Ollama's)
+                first = exc.errors()[0]
+                where = ".".join(str(p) for p in first["loc"]) or "body"
+                raise ProtocolError(
+                    f"a JSON body without the expected fields ({where}: {first['msg']})"
+                ) from None
+
     def _ask(self, turns: list[Turn], request: CostRequest) -> tuple[Reply, int]:
         try:
             return call_with_retries(
-                lambda: self._send(turns, request),
+                lambda: self._attempt(turns, request),
                 self._classify,
                 self.config,
                 self.name,
@@ -181,18 +240,20 @@ class ChatProvider(ABC):
         replies, warnings = [reply], []
         try:
             costs = parse_costs(reply.text, numbers)
-        except AnswerError as first:
+        except AnswerError as exc:
+            first = self._redact(str(exc))  # it may quote the answer, and the answer a key
             logger.warning("%s: invalid answer (%s); sending one repair request", self.name, first)
             turns += [
                 Turn("assistant", reply.text),
-                Turn("user", repair_message(str(first), numbers)),
+                Turn("user", repair_message(str(exc), numbers)),
             ]
             repaired, more = self._ask(turns, request)
             replies.append(repaired)
             attempts += more
             try:
                 costs = parse_costs(repaired.text, numbers)
-            except AnswerError as second:
+            except AnswerError as again:
+                second = self._redact(str(again))
                 raise CostError(
                     self.name,
                     f"invalid answer after a repair request: {second} (first answer: {first})",
@@ -201,7 +262,7 @@ class ChatProvider(ABC):
         return CostAnswer(
             provider=self.name,
             costs=costs,
-            raw=tuple(r.text for r in replies),
+            raw=tuple(self._redact(r.text) for r in replies),
             latency_s=time.perf_counter() - started,
             input_tokens=sum(r.input_tokens for r in replies),
             output_tokens=sum(r.output_tokens for r in replies),

@@ -49,18 +49,24 @@ def costs(
     fallback: Annotated[
         str, typer.Option(help="on a provider failure: 'none' (fail) or 'offline'")
     ] = "none",
-    timeout: Annotated[float, typer.Option(min=0.001, help="HTTP timeout, seconds")] = 60.0,
+    timeout: Annotated[
+        float, typer.Option(min=0.001, help="seconds per HTTP attempt, connect to last byte")
+    ] = 60.0,
     cache: Annotated[Path | None, typer.Option(help="answer cache folder")] = None,
     no_cache: Annotated[bool, typer.Option("--no-cache", help="neither read nor write")] = False,
-    seed: Annotated[int, typer.Option(help="trial seed (pose jitter of the rendered view)")] = 0,
+    seed: Annotated[
+        int, typer.Option(min=0, help="trial seed (pose jitter of the rendered view)")
+    ] = 0,
     image_out: Annotated[
-        Path | None, typer.Option(help="also write the marked image the model sees")
+        Path | None,
+        typer.Option(help="also write the marked image the model sees (.png, .jpg)"),
     ] = None,
 ) -> None:
     """Object costs (0..10, target -1) beside the scene's reference costs, and the agreement."""
     from rich.console import Console
     from rich.table import Table
 
+    from impact.outputs import IMAGE_SUFFIXES, output_file, write_atomically
     from impact.scene.loader import load_scene
     from impact.semantics.agreement import scene_agreement
     from impact.semantics.config import CostConfig
@@ -71,6 +77,8 @@ def costs(
 
     if fallback not in ("none", "offline"):
         raise CostInputError(f"--fallback {fallback!r}: expected 'none' or 'offline'")
+    if image_out is not None:  # before the scene is rendered or a model is paid
+        output_file(image_out, "--image-out", IMAGE_SUFFIXES)
     config = CostConfig(
         timeout_s=timeout,
         samples=samples,
@@ -88,8 +96,10 @@ def costs(
     with World.create(spec, seed=seed) as world:
         observation = world.observe()
     if image_out is not None:
+        from PIL import Image
+
         _, marked = build_request(spec, observation, template)
-        marked.save(image_out)
+        write_atomically(image_out, lambda tmp: Image.fromarray(marked.image).save(tmp))
     result = rate_scene(spec, observation, provider, config, template)
     for warning in result.warnings:
         typer.echo(f"warning: {warning}", err=True)
@@ -125,19 +135,33 @@ def export_replay(
     ] = None,
 ) -> None:
     """Turn cached VLM answers into a `replay:FILE` for `--costs`, usable with no API access."""
+    from impact.outputs import output_file
     from impact.semantics.cache import AnswerCache
     from impact.semantics.config import default_cache_dir
     from impact.semantics.errors import CostInputError
-    from impact.semantics.replay import export_replay as write_replay
+    from impact.semantics.replay import replay_entries, write_replay
 
+    output_file(out, "--out")
     root = cache if cache is not None else default_cache_dir()
-    answer_cache = AnswerCache(root)
-    if not any(True for _ in answer_cache.entries()):
+    entries = replay_entries(AnswerCache(root), secrets=_keys_in_environment())
+    if not entries:  # nothing is written, so an existing --out file stays as it was
         raise CostInputError(f"--cache {root}: no cached answers there")
-    count = write_replay(answer_cache, out, provider)
-    if count == 0:
-        raise CostInputError(f"--provider {provider}: no cached answers of that provider")
+    if provider is not None:
+        entries = [e for e in entries if e.source == provider]
+        if not entries:
+            raise CostInputError(f"--provider {provider}: no cached answers of that provider")
+    write_replay(entries, out)
+    count = len(entries)
     typer.echo(f"wrote {count} answer{'s' if count != 1 else ''} to {out}")
+
+
+def _keys_in_environment() -> tuple[str, ...]:
+    """The providers' API keys set here: redacted once more from exported replies (a cache
+    written by an older version may hold a key a server echoed)."""
+    import os
+
+    names = ("OPENAI_API_KEY", "ANTHROPIC_API_KEY", "OLLAMA_API_KEY", "GEMINI_API_KEY")
+    return tuple(v.strip() for n in names if (v := os.environ.get(n, "")).strip())
 
 
 def register(app: typer.Typer) -> None:

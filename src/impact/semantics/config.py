@@ -20,7 +20,7 @@ class CostConfig(BaseModel):
 
     model_config = ConfigDict(extra="forbid", frozen=True)
 
-    timeout_s: float = Field(default=60.0, gt=0)  # one HTTP request, connect to last byte
+    timeout_s: float = Field(default=60.0, gt=0)  # total per HTTP attempt, connect to last byte
     max_attempts: int = Field(default=5, ge=1)  # HTTP attempts per request, the first included
     backoff_initial_s: float = Field(default=1.0, ge=0)  # first retry wait (doubles each time)
     backoff_max_s: float = Field(default=30.0, ge=0)  # ceiling of the exponential wait

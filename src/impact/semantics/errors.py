@@ -3,6 +3,9 @@
 from __future__ import annotations
 
 from impact.errors import InputError
+from impact.semantics.redaction import redact
+
+__all__ = ["AnswerError", "CostError", "CostInputError", "ProtocolError", "redact"]
 
 
 class CostInputError(InputError):
@@ -27,9 +30,6 @@ class AnswerError(ValueError):
     """
 
 
-def redact(text: str, secrets: tuple[str, ...]) -> str:
-    """`text` with every secret (API key) replaced by `***`, for messages that quote servers."""
-    for secret in secrets:
-        if secret:
-            text = text.replace(secret, "***")
-    return text
+class ProtocolError(Exception):
+    """A reply that is not the provider's protocol (an HTML page, a body without the expected
+    fields, JSON nested too deeply to read): the server is not the API it was taken for."""

@@ -6,8 +6,9 @@ import os
 
 import numpy as np
 
-from impact.semantics.chat import ChatProvider, Reply, Turn, import_sdk
+from impact.semantics.chat import ChatProvider, Reply, Turn, import_sdk, token_count
 from impact.semantics.config import CostConfig
+from impact.semantics.deadline import obey_deadlines
 from impact.semantics.model import CostRequest
 
 DEFAULT_MODEL = "llava"
@@ -17,6 +18,7 @@ class OllamaProvider(ChatProvider):
     """/api/chat with the image attached to the first user turn and `format: json`."""
 
     kind = "ollama"
+    protocol = "the Ollama API"
 
     def __init__(
         self, model: str, config: CostConfig, rng: np.random.Generator | None = None
@@ -28,6 +30,9 @@ class OllamaProvider(ChatProvider):
         super().__init__(model, config, secrets=(secret,) if secret else (), rng=rng)
         self._sdk = sdk
         self._client = sdk.Client(host=config.base_url, timeout=config.timeout_s)
+        # its httpx.Client: the ollama client takes none from outside, and a `transport=`
+        # would drop the proxies from the environment
+        obey_deadlines(self._client._client)
 
     def _send(self, turns: list[Turn], request: CostRequest) -> Reply:
         messages = []
@@ -45,10 +50,10 @@ class OllamaProvider(ChatProvider):
             format="json" if self.config.json_mode else None,
             options=options,
         )
-        return Reply(
+        return Reply(  # the client validated the body against its ChatResponse model
             response.message.content or "",
-            input_tokens=int(response.prompt_eval_count or 0),
-            output_tokens=int(response.eval_count or 0),
+            input_tokens=token_count(response, "prompt_eval_count"),
+            output_tokens=token_count(response, "eval_count"),
         )
 
     def _is_timeout(self, exc: BaseException) -> bool:

@@ -7,8 +7,10 @@ import base64
 
 import numpy as np
 
-from impact.semantics.chat import ChatProvider, Reply, Turn, keyed_sdk
+from impact.semantics.chat import ChatProvider, Reply, Turn, keyed_sdk, shown, token_count
 from impact.semantics.config import CostConfig
+from impact.semantics.deadline import obey_deadlines
+from impact.semantics.errors import ProtocolError
 from impact.semantics.model import CostRequest
 
 DEFAULT_MODEL = "gpt-4o"
@@ -19,10 +21,24 @@ def data_uri(image: bytes, media_type: str) -> str:
     return f"data:{media_type};base64,{base64.b64encode(image).decode('ascii')}"
 
 
+def _content(response: object) -> str:
+    """The first choice's text ('' when the model sent none); ProtocolError when the body is
+    not a chat completion (an HTML page, `{}`, a choice without a message)."""
+    choices = getattr(response, "choices", None)
+    if not isinstance(choices, list) or not choices:
+        raise ProtocolError(shown(response))
+    message = getattr(choices[0], "message", None)
+    content = getattr(message, "content", None)
+    if message is None or not isinstance(content, str | None):
+        raise ProtocolError("a chat completion whose first choice has no text message")
+    return content or ""
+
+
 class OpenAIProvider(ChatProvider):
     """Chat completions with the image as a data URI and a JSON response format."""
 
     kind = "openai"
+    protocol = "an OpenAI-compatible API"
 
     def __init__(
         self, model: str, config: CostConfig, rng: np.random.Generator | None = None
@@ -32,8 +48,14 @@ class OpenAIProvider(ChatProvider):
         super().__init__(model, config, secrets=(key,), rng=rng)
         self._key_env = key_env
         self._sdk = sdk
+        http_client = sdk.DefaultHttpxClient()  # the SDK's defaults, env proxies included
+        obey_deadlines(http_client)
         self._client = sdk.OpenAI(
-            api_key=key, base_url=config.base_url, timeout=config.timeout_s, max_retries=0
+            api_key=key,
+            base_url=config.base_url,
+            timeout=config.timeout_s,
+            max_retries=0,
+            http_client=http_client,
         )
 
     def _messages(self, turns: list[Turn], request: CostRequest) -> list[dict]:
@@ -61,12 +83,10 @@ class OpenAIProvider(ChatProvider):
         response = self._client.chat.completions.create(
             model=self.model, messages=self._messages(turns, request), **options
         )
-        text = response.choices[0].message.content if response.choices else None
-        usage = response.usage
         return Reply(
-            text or "",
-            input_tokens=int(getattr(usage, "prompt_tokens", 0) or 0),
-            output_tokens=int(getattr(usage, "completion_tokens", 0) or 0),
+            _content(response),
+            input_tokens=token_count(getattr(response, "usage", None), "prompt_tokens"),
+            output_tokens=token_count(getattr(response, "usage", None), "completion_tokens"),
         )
 
     def _is_timeout(self, exc: BaseException) -> bool:

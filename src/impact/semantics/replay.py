@@ -10,26 +10,32 @@ model said about the image it saw.
 from __future__ import annotations
 
 import json
+import logging
 from pathlib import Path
 
-from pydantic import BaseModel, ConfigDict, ValidationError
+from pydantic import BaseModel, ConfigDict, Field, ValidationError
 
+from impact.outputs import write_atomically
 from impact.semantics.cache import AnswerCache
-from impact.semantics.errors import CostInputError
+from impact.semantics.errors import AnswerError, CostInputError, redact
+from impact.semantics.jsonfile import DocumentError, loads_document, read_text_bounded
 from impact.semantics.model import CostAnswer, CostRequest
-from impact.semantics.yamlfile import read_mapping
+from impact.semantics.parse import check_recorded, numbers_of
+
+logger = logging.getLogger(__name__)
 
 REPLAY_FORMAT = "impact-replay/1"
+MAX_REPLAY_BYTES = 128 * 2**20  # ~100k recorded answers; a bigger file is not one we wrote
 
 
 class ReplayEntry(BaseModel):
-    """One recorded answer."""
+    """One recorded answer; read back as strictly as a fresh answer (`check_recorded`)."""
 
-    model_config = ConfigDict(extra="forbid", frozen=True)
+    model_config = ConfigDict(extra="forbid", frozen=True, strict=True)
 
     provider: str
     model: str
-    sample: int
+    sample: int = Field(ge=0)
     prompt_sha256: str
     image_sha256: str
     labels: dict[int, str]
@@ -42,35 +48,101 @@ class ReplayEntry(BaseModel):
 
 
 class ReplayFile(BaseModel):
-    model_config = ConfigDict(extra="forbid", frozen=True)
+    model_config = ConfigDict(extra="forbid", frozen=True, strict=True)
 
     format: str = REPLAY_FORMAT
     entries: list[ReplayEntry]
 
 
-def export_replay(cache: AnswerCache, out: Path, source: str | None = None) -> int:
-    """Write every cached answer (of `source`, e.g. `openai:gpt-4o`, when given) to a replay
-    file; returns how many were written."""
-    entries = [
-        ReplayEntry(
-            provider=e.provider,
-            model=e.model,
-            sample=e.sample,
-            prompt_sha256=e.prompt_sha256,
-            image_sha256=e.image_sha256,
-            labels=e.labels,
-            raw=e.raw,
-            costs=e.costs,
+def replay_entries(
+    cache: AnswerCache, source: str | None = None, secrets: tuple[str, ...] = ()
+) -> list[ReplayEntry]:
+    """Every valid cached answer (of `source`, e.g. `openai:gpt-4o`, when given) as a replay
+    entry, its replies redacted again (`secrets` and any quoted credential: entries written
+    by an older version may hold an echoed key); sorted by provider, model, prompt, sample."""
+    entries = []
+    for e in cache.entries():
+        if source is not None and f"{e.provider}:{e.model}" != source:
+            continue
+        raw = [redact(r, secrets) for r in e.raw]
+        try:
+            check_recorded({str(n): c for n, c in e.costs.items()}, raw, sorted(e.labels))
+        except AnswerError as exc:
+            logger.warning("not exported: cache entry %s (redacted: %s)", e.key, exc)
+            continue
+        entries.append(
+            ReplayEntry(
+                provider=e.provider,
+                model=e.model,
+                sample=e.sample,
+                prompt_sha256=e.prompt_sha256,
+                image_sha256=e.image_sha256,
+                labels=e.labels,
+                raw=raw,
+                costs=e.costs,
+            )
         )
-        for e in cache.entries()
-        if source is None or f"{e.provider}:{e.model}" == source
-    ]
     entries.sort(key=lambda e: (e.provider, e.model, e.prompt_sha256, e.sample))
-    out = Path(out)
-    out.parent.mkdir(parents=True, exist_ok=True)
-    payload = ReplayFile(entries=entries).model_dump(mode="json")
-    out.write_text(json.dumps(payload, indent=2) + "\n", encoding="utf-8")
+    return entries
+
+
+def write_replay(entries: list[ReplayEntry], out: Path) -> Path:
+    """Write a replay file atomically (a temporary file renamed over `out`: an existing file
+    is replaced whole or not at all). The folder must exist."""
+    text = json.dumps(ReplayFile(entries=entries).model_dump(mode="json"), indent=2) + "\n"
+    return write_atomically(Path(out), lambda tmp: tmp.write_text(text, encoding="utf-8"))
+
+
+def export_replay(
+    cache: AnswerCache, out: Path, source: str | None = None, secrets: tuple[str, ...] = ()
+) -> int:
+    """Write every cached answer (of `source` when given) to a replay file; returns how many
+    were written."""
+    entries = replay_entries(cache, source, secrets)
+    write_replay(entries, out)
     return len(entries)
+
+
+def _check_entries(entries: list[dict]) -> None:
+    """Each entry's costs (as decoded JSON) validated like a fresh answer; AnswerError naming
+    the entry."""
+    for i, entry in enumerate(entries):
+        try:
+            numbers = numbers_of(entry.get("labels"))
+            check_recorded(entry.get("costs"), entry.get("raw"), numbers)
+        except AnswerError as exc:
+            raise AnswerError(f"entry {i}: {exc}") from None
+
+
+def read_replay(path: Path) -> ReplayFile:
+    """A replay file, validated as strictly as fresh answers; CostInputError saying what is
+    wrong, naming the file."""
+    flag = f"replay:{path}"
+    try:
+        text = read_text_bounded(path, MAX_REPLAY_BYTES)
+        data = loads_document(text)
+    except DocumentError as exc:
+        raise CostInputError(f"{flag}: {exc}") from None
+    if not isinstance(data, dict):
+        raise CostInputError(
+            f"{flag}: not a replay file (a JSON {type(data).__name__}, not an object); "
+            "write one with `impact export-replay`"
+        )
+    if data.get("format", REPLAY_FORMAT) != REPLAY_FORMAT:
+        raise CostInputError(f"{flag}: format {data.get('format')!r}, expected {REPLAY_FORMAT!r}")
+    try:
+        replay = ReplayFile.model_validate_json(text)  # strict types and fields first
+        _check_entries(data["entries"])  # then each answer as strictly as a fresh one
+    except AnswerError as exc:
+        raise CostInputError(f"{flag}: {exc}") from None
+    except ValidationError as exc:
+        first = exc.errors()[0]
+        where = ".".join(str(p) for p in first["loc"])
+        raise CostInputError(
+            f"{flag}: not a replay file ({where}: {first['msg']}); "
+            "write one with `impact export-replay`"
+        ) from None
+    return replay
 
 
 class ReplayProvider:
@@ -78,20 +150,7 @@ class ReplayProvider:
 
     def __init__(self, path: Path) -> None:
         self.path = Path(path)
-        data = read_mapping(self.path, "replay:")
-        try:
-            self.file = ReplayFile.model_validate(data)
-        except ValidationError as exc:
-            first = exc.errors()[0]
-            where = ".".join(str(p) for p in first["loc"])
-            raise CostInputError(
-                f"replay:{self.path}: not a replay file ({where}: {first['msg']}); "
-                "write one with `impact export-replay`"
-            ) from None
-        if self.file.format != REPLAY_FORMAT:
-            raise CostInputError(
-                f"replay:{self.path}: format {self.file.format!r}, expected {REPLAY_FORMAT!r}"
-            )
+        self.file = read_replay(self.path)
 
     @property
     def name(self) -> str:

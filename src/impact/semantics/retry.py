@@ -2,7 +2,10 @@
 
 Rate limits (429), server errors (5xx) and connection errors are retried; a Retry-After
 (or retry-after-ms) header is honoured up to `CostConfig.max_retry_after_s`. Everything else
-is raised at once.
+is raised at once. Each attempt has its own total deadline of `timeout_s` (`deadline.py`), so
+a call takes at most max_attempts * timeout_s plus the waits; a timeout is retried only with
+`retry_timeouts`. The log names the attempt that failed and says a retry follows only when
+one does: "HTTP 500 on attempt 2 of 5; retrying in 2.31 s".
 """
 
 from __future__ import annotations
@@ -97,27 +100,32 @@ def call_with_retries(
         return call()
 
     def wait(state: RetryCallState) -> float:
+        # tenacity asks for the wait before it checks `stop`: log only in `announce`, which
+        # runs when a retry really follows
         exc = state.outcome.exception() if state.outcome else None
         transient = classify(exc) if exc is not None else None
         if transient is not None and transient.retry_after_s is not None:
-            seconds = min(transient.retry_after_s, config.max_retry_after_s)
-        else:
-            seconds = backoff_wait_s(state.attempt_number, config, rng)
-        what = transient.what if transient else "error"
+            return min(transient.retry_after_s, config.max_retry_after_s)
+        return backoff_wait_s(state.attempt_number, config, rng)
+
+    def announce(state: RetryCallState) -> None:
+        exc = state.outcome.exception() if state.outcome else None
+        transient = classify(exc) if exc is not None else None
+        seconds = state.next_action.sleep if state.next_action else 0.0
         logger.warning(
-            "%s: %s; retrying in %.2f s (attempt %d of %d)",
+            "%s: %s on attempt %d of %d; retrying in %.2f s",
             label,
-            what,
-            seconds,
-            state.attempt_number + 1,
+            transient.what if transient else "error",
+            state.attempt_number,
             config.max_attempts,
+            seconds,
         )
-        return seconds
 
     retrying = Retrying(
         stop=stop_after_attempt(config.max_attempts),
         wait=wait,
         retry=retry_if_exception(lambda e: classify(e) is not None),
+        before_sleep=announce,
         sleep=sleep,
         reraise=True,
     )

@@ -7,6 +7,9 @@ from pathlib import Path
 import yaml
 
 from impact.semantics.errors import CostInputError
+from impact.semantics.jsonfile import DocumentError, read_text_bounded
+
+MAX_YAML_BYTES = 4 * 2**20  # a manual costs file is a few lines; PyYAML reads ~1 MB/s
 
 
 class _StrictLoader(yaml.SafeLoader):
@@ -31,11 +34,13 @@ _StrictLoader.add_constructor(yaml.resolver.BaseResolver.DEFAULT_MAPPING_TAG, _m
 def read_mapping(path: Path, flag: str) -> dict:
     """The top-level mapping of a YAML (or JSON) file; CostInputError naming `flag` and file."""
     try:
-        text = Path(path).read_text(encoding="utf-8")
-    except (OSError, UnicodeDecodeError) as exc:
-        raise CostInputError(f"{flag}{path}: cannot read the file ({exc})") from None
+        text = read_text_bounded(Path(path), MAX_YAML_BYTES)
+    except DocumentError as exc:
+        raise CostInputError(f"{flag}{path}: {exc}") from None
     try:
         data = yaml.load(text, Loader=_StrictLoader)
+    except RecursionError:  # PyYAML composes nested nodes recursively
+        raise CostInputError(f"{flag}{path}: nested too deeply to read") from None
     except yaml.YAMLError as exc:
         mark = getattr(exc, "problem_mark", None)
         where = f" at line {mark.line + 1}" if mark else ""

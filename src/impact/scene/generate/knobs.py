@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import math
 import re
 from collections.abc import Mapping, Sequence
 from typing import Annotated, Any
@@ -17,7 +18,12 @@ from pydantic import (
 )
 
 from impact.errors import InputError
-from impact.scene.spec import DEFAULT_START, DEFAULT_WORKSPACE_X, DEFAULT_WORKSPACE_Y
+from impact.scene.spec import (
+    DEFAULT_START,
+    DEFAULT_WORKSPACE_X,
+    DEFAULT_WORKSPACE_Y,
+    START_REACH_M,
+)
 
 FAMILIES = ("ring", "gap", "wall", "mixed")
 
@@ -75,6 +81,12 @@ class Knobs(BaseModel):
         if not (x0 <= v[0] <= x1 and y0 <= v[1] <= y1):
             raise ValueError(
                 f"({v[0]:g}, {v[1]:g}) is outside the workspace x {x0}-{x1} y {y0}-{y1}"
+            )
+        low, high = START_REACH_M
+        if not low <= math.hypot(v[0], v[1]) <= high:
+            raise ValueError(
+                f"({v[0]:g}, {v[1]:g}) is {math.hypot(v[0], v[1]):.3f} m from the robot's "
+                f"base axis; starts must be {low:.2f}-{high:.2f} m from it"
             )
         return v
 
