@@ -90,7 +90,7 @@ def scenes_show(name: Annotated[str, typer.Argument(help="bundled name or YAML p
 @scenes_app.command("check")
 def scenes_check(files: Annotated[list[str], typer.Argument(help="scene names or files")]) -> None:
     """Print nothing but problems, one a line; exit 2 when there are any."""
-    from impact.scene.errors import literal
+    from impact.errors import literal
     from impact.scene.loader import check_scene
 
     failed = False

@@ -7,9 +7,10 @@ from __future__ import annotations
 import os
 import tempfile
 from collections.abc import Callable
+from contextlib import contextmanager
 from pathlib import Path
 
-from impact.errors import InputError
+from impact.errors import PATH_CHARS, InputError, literal
 
 IMAGE_SUFFIXES = (".png", ".jpg", ".jpeg")  # what the marked image may be saved as
 
@@ -21,22 +22,24 @@ def output_file(path: Path, flag: str, suffixes: tuple[str, ...] = ()) -> Path:
     The folder is probed by creating and removing a temporary file (`_probe`).
     """
     path = Path(path)
+    shown = f"{flag} {literal(str(path), PATH_CHARS)}"
     if suffixes and path.suffix.lower() not in suffixes:
-        got = f"'{path.suffix}'" if path.suffix else "no suffix"
+        got = f"'{literal(path.suffix)}'" if path.suffix else "no suffix"
         kinds = (
             ", ".join(suffixes[:-1]) + f" or {suffixes[-1]}" if len(suffixes) > 1 else suffixes[0]
         )
-        raise InputError(f"{flag} {path}: expected a {kinds} file, got {got}")
-    if path.is_dir():
-        raise InputError(f"{flag} {path}: is a folder; give a file name")
-    folder = path.parent
-    if not folder.exists():
-        raise InputError(f"{flag} {path}: the folder {folder} does not exist")
-    if not folder.is_dir():
-        raise InputError(f"{flag} {path}: {folder} is not a folder")
-    if path.exists() and not os.access(path, os.W_OK):
-        raise InputError(f"{flag} {path}: the file is read-only")
-    _probe(folder, f"{flag} {path}: the folder {folder}")
+        raise InputError(f"{shown}: expected a {kinds} file, got {got}")
+    with _usable(shown):
+        if path.is_dir():
+            raise InputError(f"{shown}: is a folder; give a file name")
+        folder = path.parent
+        if not folder.exists():
+            raise InputError(f"{shown}: the folder {folder} does not exist")
+        if not folder.is_dir():
+            raise InputError(f"{shown}: {folder} is not a folder")
+        if path.exists() and not os.access(path, os.W_OK):
+            raise InputError(f"{shown}: the file is read-only")
+        _probe(folder, f"{shown}: the folder {folder}")
     return path
 
 
@@ -44,15 +47,27 @@ def output_dir(path: Path, flag: str = "--out") -> Path:
     """`path` as a folder that exists (created when missing) and takes new files; an
     InputError naming `flag` otherwise."""
     path = Path(path)
-    if path.exists() and not path.is_dir():
-        raise InputError(f"{flag} {path}: is a file, not a folder")
-    try:
-        path.mkdir(parents=True, exist_ok=True)
-    except OSError as exc:
-        reason = exc.strerror or exc
-        raise InputError(f"{flag} {path}: cannot create the folder ({reason})") from None
-    _probe(path, f"{flag} {path}: the folder")
+    shown = f"{flag} {literal(str(path), PATH_CHARS)}"
+    with _usable(shown):
+        if path.exists() and not path.is_dir():
+            raise InputError(f"{shown}: is a file, not a folder")
+        try:
+            path.mkdir(parents=True, exist_ok=True)
+        except OSError as exc:
+            reason = exc.strerror or exc
+            raise InputError(f"{shown}: cannot create the folder ({reason})") from None
+        _probe(path, f"{shown}: the folder")
     return path
+
+
+@contextmanager
+def _usable(shown: str):
+    """An OSError from merely looking at a path (a name too long for the file system, a
+    loop of symbolic links) as one line."""
+    try:
+        yield
+    except OSError as exc:
+        raise InputError(f"{shown}: not a usable path ({exc.strerror or exc})") from None
 
 
 def _probe(folder: Path, what: str) -> None:

@@ -77,7 +77,7 @@ def test_out_under_a_file_cannot_be_created(impact, tmp_path):
 
 def test_a_huge_scene_argument_is_one_short_line(impact):
     line = one_error_line(impact("plan", "s" * 100_000))
-    assert "not a usable path" in line and len(line) < 300
+    assert "not a usable path" in line and len(line) < 1100  # the argument is cut
 
 
 def test_plan_stops_a_hung_trial_at_its_time_limit(impact, monkeypatch):
@@ -89,7 +89,15 @@ def test_plan_stops_a_hung_trial_at_its_time_limit(impact, monkeypatch):
     assert result.stderr.strip().splitlines()[-1] == "error: wall-clock limit of 1 s reached"
 
 
-@pytest.mark.parametrize("limit", ["0", "-3", "nan"])
+@pytest.mark.parametrize("limit", ["0", "-3", "nan", "1e7"])
 def test_plan_time_limit_must_be_positive(impact, limit):
     line = one_error_line(impact("plan", "pitcher_mug", "--time-limit", limit))
     assert "--time-limit must be a positive number of seconds" in line
+
+
+def test_an_out_name_too_long_for_the_file_system_is_one_line(impact, tmp_path):
+    long = tmp_path / ("d" * 300)
+    line = one_error_line(impact("costmap", "walled_cup", "--out", str(long)))
+    assert "not a usable path (File name too long)" in line
+    line = one_error_line(impact("report", str(long)))
+    assert "not a usable path" in line

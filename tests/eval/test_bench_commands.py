@@ -114,7 +114,7 @@ def test_report_of_a_file_is_one_line(tmp_path: Path):
     assert target.read_text() == "my notes\n"
 
 
-@pytest.mark.parametrize("bad", ["0", "-1", "nan", "inf"])
+@pytest.mark.parametrize("bad", ["0", "-1", "nan", "inf", "1e7"])
 def test_bench_time_limit_must_be_positive(tmp_path: Path, bad: str):
     res = invoke(*BENCH, "--trial-time-limit", bad, "--out", str(tmp_path / "x"))
     one_error_line(res, "--trial-time-limit must be a positive number of seconds")
@@ -140,6 +140,18 @@ def test_a_damaged_database_is_one_line_and_left_unchanged(tmp_path: Path, kind:
         one_error_line(invoke(*args), str(path), says, "left unchanged")
         assert path.read_bytes() == before
         assert not (path.parent / "table.md").exists()
+
+
+def test_a_row_that_is_not_a_trial_is_one_line(tmp_path: Path):
+    path = results_db(tmp_path / "run", trials=3)
+    db = sqlite3.connect(path)
+    db.execute("UPDATE trials SET ended = 'banana' WHERE seed = 1")
+    db.commit()
+    db.close()
+    before = path.read_bytes()
+    line = one_error_line(invoke("report", str(path.parent)), str(path), "left unchanged")
+    assert "a stored trial has" in line
+    assert path.read_bytes() == before
 
 
 def test_report_of_an_empty_file_says_there_are_no_trials_and_writes_nothing(tmp_path: Path):

@@ -220,7 +220,7 @@ def test_folder_and_unusable_path(tmp_path):
         load_scene(tmp_path)
     with pytest.raises(SceneError, match=r"not a usable path") as info:
         load_scene("s" * 100_000)
-    assert len(str(info.value)) < 300  # the argument is cut, not printed whole
+    assert len(str(info.value)) < 1100  # the argument is cut, not printed whole
 
 
 def test_problem_lines_print_control_characters_as_escapes():
@@ -228,3 +228,21 @@ def test_problem_lines_print_control_characters_as_escapes():
 
     line = str(SceneProblem("a\nb.yaml", "x\x1b[2J", "asset", "unknown asset 'm\rug'"))
     assert line == "a\\nb.yaml: object 'x\\x1b[2J': asset: unknown asset 'm\\rug'"
+
+
+def test_a_pipe_is_not_read(tmp_path):
+    import os
+
+    fifo = tmp_path / "scene.yaml"
+    os.mkfifo(fifo)
+    with pytest.raises(SceneError, match=r"not a regular file \(a pipe or a device\)"):
+        load_scene(fifo)
+
+
+def test_a_long_file_name_is_shown_whole(write_scene, tmp_path):
+    deep = tmp_path / ("level_" * 20) / "scene.yaml"
+    deep.parent.mkdir()
+    deep.write_text(GOOD.replace("yaw: 90", "yaw: .nan"))
+    with pytest.raises(SceneError) as info:
+        load_scene(deep)
+    assert str(info.value.problems[0]).startswith(f"{deep}: object 'box'")

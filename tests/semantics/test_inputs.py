@@ -239,6 +239,24 @@ def test_deeply_nested_manual_file_is_bad_input(tmp_path, text, message):
         ManualProvider(path)
 
 
+@pytest.mark.parametrize(
+    ("text", "message"),
+    [
+        ("? [1, 2]\n: 3\n", "a key must be plain text"),
+        ("chips: 2021-02-30\n", "a value YAML cannot read"),
+        ("chips: !!timestamp null\n", "a value YAML cannot read"),
+        ("chips: " + "9" * 5000 + "\n", "an integer too long to read"),
+        ("a: &a [1, 1, 1, 1, 1, 1, 1, 1]\nchips: [*a, *a, *a, *a, *a, *a, *a, *a]\n", "not an"),
+    ],
+)
+def test_yaml_that_pyyaml_chokes_on_is_one_line(tmp_path, text, message):
+    path = tmp_path / "costs.yaml"
+    path.write_text(text)
+    with pytest.raises(CostInputError, match=message) as info:
+        ManualProvider(path)
+    assert "\n" not in str(info.value) and len(str(info.value)) < 400
+
+
 def test_manual_file_that_is_a_folder_is_bad_input(tmp_path):
     with pytest.raises(CostInputError, match="is a folder, not a file"):
         ManualProvider(tmp_path)

@@ -242,6 +242,15 @@ REPLAY_DAMAGE = {
         lambda p: edit(p, lambda d: d.update(format="impact-replay/9")),
         "format 'impact-replay/9'",
     ),
+    "an integer of 5,000 digits": (
+        lambda p: p.write_text('{"format": ' + "9" * 5000 + "}"),
+        "an integer too long to read",
+    ),
+    "a key twice": (
+        lambda p: p.write_text('{"format": "impact-replay/1", "format": "x", "entries": []}'),
+        "the key 'format' appears twice",
+    ),
+    "a pipe": (lambda p: (p.unlink(), os.mkfifo(p)), "not a regular file"),
 }
 
 
@@ -250,3 +259,15 @@ def test_bad_replay_file_is_one_line_exit_2(app, recorded, damage):
     change, reason = REPLAY_DAMAGE[damage]
     change(recorded)
     one_line_exit_2(replay_run(app, recorded), f"replay:{recorded}: ", reason)
+
+
+def test_replay_entries_that_disagree_for_one_prompt_are_refused(app, recorded):
+    data = json.loads(recorded.read_text())
+    twin = json.loads(json.dumps(_entry(data)))
+    answer = json.loads(twin["raw"][-1])
+    answer["1"] = (answer["1"] + 1) % 11  # another valid answer to the same prompt
+    twin["raw"][-1] = json.dumps(answer)
+    twin["costs"]["1"] = answer["1"]
+    data["entries"].append(twin)
+    recorded.write_text(json.dumps(data))
+    one_line_exit_2(replay_run(app, recorded), "disagree on the costs; keep one")

@@ -34,9 +34,11 @@ LOCK_NAME = ".bench.lock"
 # Package files a trial never runs: editing them does not invalidate stored trials.
 NOT_TRIAL_CODE = (
     "cli.py",
+    "outputs.py",
     "viz/",
     "study/",
     "semantics/commands.py",
+    "eval/artifacts.py",
     "eval/bench.py",
     "eval/bench_commands.py",
     "eval/deadline.py",

@@ -41,6 +41,7 @@ from impact.errors import InputError
 from impact.eval.result import TrialRequest, TrialResult, error_result, time_limit_result
 from impact.processes import die_with_parent
 
+MAX_TRIAL_TIME_LIMIT_S = 7 * 24 * 3600.0
 DEFAULT_TRIAL_TIME_LIMIT_S = 600.0  # wall-clock seconds; bundled-scene trials take 2-20 s here
 EXIT_GRACE_S = 5.0  # how long a child that sent its result may take to exit before a SIGKILL
 FAIL_ENV = "IMPACT_BENCH_FAIL"
@@ -52,9 +53,13 @@ class InjectedFailureError(RuntimeError):
 
 
 def check_time_limit(limit_s: float, flag: str = "--trial-time-limit") -> float:
-    """`limit_s` when it is a finite number of seconds > 0; else InputError naming `flag`."""
-    if not (math.isfinite(limit_s) and limit_s > 0):
-        raise InputError(f"{flag} must be a positive number of seconds, got {limit_s:g}")
+    """`limit_s` when it is a number of seconds in (0, MAX_TRIAL_TIME_LIMIT_S]; else an
+    InputError naming `flag` (the pipe's poll cannot wait longer than ~24 days)."""
+    if not (math.isfinite(limit_s) and 0 < limit_s <= MAX_TRIAL_TIME_LIMIT_S):
+        raise InputError(
+            f"{flag} must be a positive number of seconds, at most {MAX_TRIAL_TIME_LIMIT_S:g} "
+            f"(a week), got {limit_s:g}"
+        )
     return float(limit_s)
 
 

@@ -26,7 +26,7 @@ from collections.abc import Iterable, Sequence
 from dataclasses import dataclass
 from pathlib import Path
 
-from impact.errors import InputError
+from impact.errors import PATH_CHARS, InputError, literal
 from impact.eval.methods import GROUPS, METHODS, CostSource
 from impact.eval.result import WALL_CLOCK_LIMIT, TrialEnd, TrialResult
 from impact.eval.store import DB_NAME, ResultStore, StoredTrial
@@ -388,7 +388,12 @@ def success_figure(rows: Sequence[MethodRow], path: Path) -> Path:
 def write_report(out: Path, costs: str | None = None) -> Report:
     """Rebuild every table and figure of `out` from `out/results.sqlite` (read only)."""
     out = Path(out)
-    if out.exists() and not out.is_dir():
+    try:
+        is_file = out.exists() and not out.is_dir()
+    except OSError as exc:  # a name too long for the file system, and the like
+        reason = exc.strerror or exc
+        raise InputError(f"{literal(str(out), PATH_CHARS)}: not a usable path ({reason})") from None
+    if is_file:
         raise InputError(f"{out}: not a folder (give the --out folder of an `impact bench`)")
     with ResultStore(out / DB_NAME, readonly=True) as store:
         every = store.trials()

@@ -124,7 +124,11 @@ _KEEP = "left unchanged; move it away to start a new one"
 
 def _unreadable(path: Path, exc: Exception) -> InputError:
     """The one-line InputError for a file SQLite (or this format) cannot read."""
-    text = str(exc)
+    text = " ".join(str(exc).split())  # one line (a pydantic error spans several)
+    if hasattr(exc, "errors"):  # a row that does not read as a TrialResult: its first problem
+        first = exc.errors()[0]
+        where = ".".join(str(p) for p in first["loc"]) or "row"
+        text = f"a stored trial has {where}: {first['msg']}"
     if "file is not a database" in text:
         return InputError(f"{path}: not a results database: not an SQLite database ({_KEEP})")
     if "malformed" in text or "corrupt" in text:

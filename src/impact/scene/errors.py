@@ -2,21 +2,9 @@
 
 from __future__ import annotations
 
-import unicodedata
 from dataclasses import dataclass
 
-from impact.errors import InputError
-
-SHOWN_CHARS = 120  # a file name or object name longer than this is cut in messages
-
-
-def literal(text: str, limit: int = SHOWN_CHARS) -> str:
-    """`text` safe for one terminal line: control characters as escapes, long text cut."""
-    out = "".join(
-        ch if unicodedata.category(ch)[0] != "C" else ch.encode("unicode_escape").decode()
-        for ch in text
-    )
-    return out if len(out) <= limit else out[: limit - 1] + "…"
+from impact.errors import PATH_CHARS, InputError, literal
 
 
 @dataclass(frozen=True)
@@ -32,7 +20,7 @@ class SceneProblem:
         """One line: file, object and message as written, with control characters escaped."""
         where = f"object '{literal(self.object)}'" if self.object is not None else "scene"
         field, message = literal(self.field), literal(self.message, 400)
-        return f"{literal(self.file)}: {where}: {field}: {message}"
+        return f"{literal(self.file, PATH_CHARS)}: {where}: {field}: {message}"
 
 
 class SceneError(InputError):

@@ -2,61 +2,20 @@
 
 from __future__ import annotations
 
-import re
 from importlib import resources
 from pathlib import Path
 from typing import Any
 
-import yaml
 from pydantic import ValidationError
 
 from impact.scene.errors import SceneError, SceneProblem
 from impact.scene.spec import SceneSpec
 from impact.scene.validate import scene_problems
+from impact.strict_yaml import YamlError, load_strict
 
 LIBRARY_PACKAGE = "impact.scene"
 LIBRARY_FOLDER = "library"
 MAX_SCENE_BYTES = 1_000_000  # the bundled scene files are 1-3 kB
-
-
-class _UniqueKeyLoader(yaml.SafeLoader):
-    """A safe YAML loader that rejects repeated keys and reads booleans as YAML 1.2 does.
-
-    YAML 1.1 (PyYAML's default) reads `on`, `off`, `yes`, `no` as booleans, which would turn
-    the scene key `on:` into `True:`; only true/false are booleans here.
-    """
-
-
-_UniqueKeyLoader.yaml_implicit_resolvers = {
-    first: [(tag, rx) for tag, rx in resolvers if tag != "tag:yaml.org,2002:bool"]
-    for first, resolvers in yaml.SafeLoader.yaml_implicit_resolvers.items()
-}
-_UniqueKeyLoader.add_implicit_resolver(
-    "tag:yaml.org,2002:bool",
-    re.compile(r"^(?:true|True|TRUE|false|False|FALSE)$"),
-    list("tTfF"),
-)
-
-
-def _construct_mapping(loader: yaml.SafeLoader, node: yaml.MappingNode, deep: bool = False):
-    keys = set()
-    for key_node, _ in node.value:
-        key = loader.construct_object(key_node, deep=deep)
-        if not isinstance(key, str | int | float | bool) and key is not None:
-            line = key_node.start_mark.line + 1
-            raise yaml.constructor.ConstructorError(
-                None, None, f"a key must be plain text (line {line})", key_node.start_mark
-            )
-        if key in keys:
-            line = key_node.start_mark.line + 1
-            raise yaml.constructor.ConstructorError(
-                None, None, f"key '{key}' appears twice (line {line})", key_node.start_mark
-            )
-        keys.add(key)
-    return loader.construct_mapping(node, deep=deep)
-
-
-_UniqueKeyLoader.add_constructor(yaml.resolver.BaseResolver.DEFAULT_MAPPING_TAG, _construct_mapping)
 
 
 def library_dir() -> Path:
@@ -81,6 +40,8 @@ def scene_path(source: str | Path) -> Path:
         if path.suffix in (".yaml", ".yml") or exists:
             if path.is_dir():
                 raise _file_problem(source, "is a folder, not a scene file")
+            if exists and not path.is_file():  # reading a FIFO would wait for a writer
+                raise _file_problem(source, "not a regular file (a pipe or a device)")
             if not path.is_file():
                 raise _file_problem(source, "no such scene file")
             return path
@@ -108,20 +69,9 @@ def parse_scene(text: str, file: str, cache_dir: Path | None = None) -> SceneSpe
     if len(text) > MAX_SCENE_BYTES:
         raise _file_problem(file, _too_large(len(text)))
     try:
-        data = yaml.load(text, Loader=_UniqueKeyLoader)
-    except yaml.YAMLError as exc:
-        mark = getattr(exc, "problem_mark", None) or getattr(exc, "context_mark", None)
-        where = f" at line {mark.line + 1}, column {mark.column + 1}" if mark else ""
-        reason = getattr(exc, "problem", None) or str(exc).splitlines()[0]
-        problem = SceneProblem(file, None, "yaml", f"not valid YAML{where}: {reason}")
-        raise SceneError([problem]) from None
-    except RecursionError:
-        problem = SceneProblem(file, None, "yaml", "nested too deeply to be a scene file")
-        raise SceneError([problem]) from None
-    except Exception as exc:  # PyYAML's constructors raise others: a date like 2021-02-30,
-        # or `!!timestamp` on a value that is none (AttributeError)
-        problem = SceneProblem(file, None, "yaml", f"a value YAML cannot read: {exc}")
-        raise SceneError([problem]) from None
+        data = load_strict(text)
+    except YamlError as exc:
+        raise SceneError([SceneProblem(file, None, "yaml", str(exc))]) from None
     if not isinstance(data, dict):
         kind = type(data).__name__ if data is not None else "an empty file"
         raise SceneError([SceneProblem(file, None, "yaml", f"expected a mapping, got {kind}")])

@@ -24,6 +24,7 @@ from typing import ClassVar, Literal
 import numpy as np
 from pydantic import ValidationError
 
+from impact.errors import too_long_integer
 from impact.semantics.config import CostConfig
 from impact.semantics.deadline import request_deadline
 from impact.semantics.errors import (
@@ -218,6 +219,10 @@ class ChatProvider(ABC):
                 raise ProtocolError(
                     f"a JSON body without the expected fields ({where}: {first['msg']})"
                 ) from None
+            except ValueError as exc:  # after ValidationError, which is one too
+                if too_long_integer(exc):
+                    raise ProtocolError("a JSON body with an integer too long to read") from None
+                raise
 
     def _ask(self, turns: list[Turn], request: CostRequest) -> tuple[Reply, int]:
         try:

@@ -25,11 +25,14 @@ class ManualProvider:
         self.costs: dict[str, int] = {}
         for name, value in data.items():
             if not isinstance(name, str):
-                raise CostInputError(f"manual:{self.path}: key {name!r} is not an object name")
+                raise CostInputError(
+                    f"manual:{self.path}: key {_shown(name)} is not an object name"
+                )
             ok = isinstance(value, int) and not isinstance(value, bool)
             if not ok or not (MIN_COST <= value <= MAX_COST or value == TARGET_COST):
                 raise CostInputError(
-                    f"manual:{self.path}: cost of {name!r} is {value!r}, not an integer "
+                    f"manual:{self.path}: cost of {_shown(name)} is {_shown(value)}, not an "
+                    "integer "
                     f"{MIN_COST}..{MAX_COST} (or {TARGET_COST} for the target)"
                 )
             self.costs[name] = value
@@ -53,3 +56,9 @@ class ManualProvider:
                 f"{MIN_COST}..{MAX_COST}"
             )
         return CostAnswer(self.name, {o.number: self.costs[o.name] for o in request.objects})
+
+
+def _shown(value: object) -> str:
+    """`repr(value)` cut to a line: an anchor can expand a value to megabytes."""
+    text = repr(value)
+    return text if len(text) <= 80 else text[:77] + "..."

@@ -6,6 +6,7 @@ import json
 import re
 from collections.abc import Mapping, Sequence
 
+from impact.errors import too_long_integer
 from impact.semantics.errors import AnswerError
 from impact.semantics.model import MAX_COST, MIN_COST
 
@@ -70,6 +71,10 @@ def _loads(text: str) -> object:
         raise AnswerError(f"the answer is not valid JSON ({exc.msg} at char {exc.pos})") from None
     except RecursionError:  # "[[[[..." 100000 deep: the decoder gives up, so do we
         raise AnswerError("the answer is JSON nested too deeply to be one flat object") from None
+    except ValueError as exc:
+        if too_long_integer(exc):
+            raise AnswerError("the answer holds an integer too long to read") from None
+        raise
 
 
 def _the_one_object_in(text: str) -> dict[str, object]:
@@ -116,6 +121,10 @@ def extract_json_object(text: str) -> dict[str, object]:
             raise AnswerError(
                 "the answer is JSON nested too deeply to be one flat object"
             ) from None
+        except ValueError as exc:  # JSONDecodeError is one, caught above
+            if too_long_integer(exc):
+                raise AnswerError("the answer holds an integer too long to read") from None
+            raise
     if not isinstance(value, dict):
         raise AnswerError(f"the answer is JSON but not an object: {_quote(stripped)!r}")
     return value

@@ -176,6 +176,11 @@ class ReplayProvider:
                 f"{self.name}: answers from several models for this prompt "
                 f"({', '.join(sources)}); export one with `impact export-replay --provider`"
             )
+        if len({tuple(sorted(e.costs.items())) for e in matches}) > 1:
+            raise CostInputError(
+                f"{self.name}: {len(matches)} entries for this prompt and sample {request.sample} "
+                "disagree on the costs; keep one"
+            )
         entry = matches[0]
         if set(entry.costs) != set(request.numbers):
             raise CostInputError(f"{self.name}: the recorded answer rates different objects")
