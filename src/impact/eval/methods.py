@@ -108,6 +108,17 @@ METHODS: dict[str, Method] = {
     )
 }
 
+# The paper's pairs (Sec. V-E, the user study): each method with provider costs beside the
+# collision-free planner of its kind, the same search without contact.
+COLLISION_FREE_COUNTERPART: dict[str, str] = {
+    "impact": "cf_astar",
+    "impact_replan": "cf_astar",
+    "impact_descend": "cf_astar",
+    "astar_nodir": "cf_astar_nodir",
+    "rrt": "cf_rrt",
+    "rrtstar": "cf_rrtstar",
+}
+
 GROUPS: dict[str, tuple[str, ...]] = {
     "paper": (
         "cf_rrt",
@@ -135,6 +146,11 @@ def check_registry() -> None:
                 f"method {m.id}: cost source {m.costs} does not fit a planner that "
                 f"{'allows' if planner.allows_contact else 'forbids'} contact"
             )
+    for method, counterpart in COLLISION_FREE_COUNTERPART.items():
+        if METHODS[method].costs is not CostSource.PROVIDER:
+            raise AssertionError(f"pair {method}: it takes no provider costs")
+        if METHODS[counterpart].costs is not CostSource.NONE:
+            raise AssertionError(f"pair {method}: {counterpart} is not collision-free")
 
 
 def resolve_methods(spec: str, option: str = "--methods") -> tuple[str, ...]:
