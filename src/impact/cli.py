@@ -21,6 +21,7 @@ from impact.errors import (
 from impact.eval.bench_commands import register as register_bench
 from impact.outputs import output_dir
 from impact.semantics.commands import register as register_semantics
+from impact.study.commands import register as register_study
 
 DEFAULT_DEMO_SCENE = "walled_cup"
 VOXEL_RANGE_M = (0.002, 0.05)  # `costmap --voxel`: finer costs minutes and GBs; coarser blurs
@@ -35,6 +36,7 @@ scenes_app = typer.Typer(no_args_is_help=True, help="The bundled scenes and scen
 app.add_typer(scenes_app, name="scenes")
 register_semantics(app)
 register_bench(app)
+register_study(app)
 
 out = Console()
 err = Console(stderr=True)
@@ -192,11 +194,31 @@ def plan(
             help="wall-clock seconds the trial may take; then it is stopped (ended=time_limit)",
         ),
     ] = 600.0,
+    video: Annotated[
+        Path | None,
+        typer.Option(
+            "--video",
+            metavar="FILE.mp4",
+            help="record the front camera during execution: H.264, 25 frames per simulated "
+            "second, the planned path and touched objects drawn on it",
+        ),
+    ] = None,
+    figure: Annotated[
+        Path | None,
+        typer.Option(
+            "--figure",
+            metavar="FILE.png",
+            help="write the trial figure: marked image, M', planned and executed path, "
+            "objects at start and end",
+        ),
+    ] = None,
 ) -> None:
     """Plan and execute one trial in PyBullet and print its metrics."""
+    from impact.eval.artifacts import FilesTrial, TrialFiles
     from impact.eval.deadline import check_time_limit, run_trial_limited
     from impact.eval.methods import resolve_methods
     from impact.eval.result import WALL_CLOCK_LIMIT, TrialRequest
+    from impact.outputs import output_file
     from impact.scene.loader import load_scene
     from impact.semantics.providers import make_provider
 
@@ -207,8 +229,12 @@ def plan(
     (method_id,) = ids
     load_scene(scene)  # bad scene files fail here, with one line
     make_provider(costs)  # a bad --costs or a missing key fails here, exit 2
+    files = TrialFiles(
+        video=output_file(video, "--video", (".mp4",)) if video is not None else None,
+        figure=output_file(figure, "--figure", (".png",)) if figure is not None else None,
+    )
     request = TrialRequest(scene=scene, method=method_id, seed=seed, costs=costs)
-    result = run_trial_limited(request, time_limit)
+    result = run_trial_limited(request, time_limit, FilesTrial(files) if files.paths() else None)
     if as_json:
         print(result.model_dump_json())
     else:
@@ -230,10 +256,61 @@ def plan(
         out.print(table)
         if result.error:
             typer.echo(f"error: {result.error}", err=True)
+        if result.measured:  # (a trial that failed wrote nothing)
+            for path in files.paths():
+                print(f"wrote {path}")
     if result.status == WALL_CLOCK_LIMIT:
         typer.echo(f"error: {result.plan_message}", err=True)
     if result.status != "found" or result.error:
         raise typer.Exit(EXIT_FAILED)
+
+
+@app.command()
+@handles_bad_input
+def render(
+    scene: Annotated[str, typer.Argument(help="bundled name or YAML path")],
+    out_file: Annotated[
+        Path, typer.Option("--out", metavar="FILE.mp4", help="the side-by-side video")
+    ],
+    methods: Annotated[
+        str, typer.Option(help="two method ids, comma-separated: left,right")
+    ] = "impact,cf_astar",
+    seed: Annotated[int, typer.Option(min=0, help="trial seed (the same for both)")] = 0,
+    costs: Annotated[str, typer.Option(help="cost provider: offline, openai:gpt-4o, ...")] = (
+        "offline"
+    ),
+    time_limit: Annotated[
+        float,
+        typer.Option(
+            "--time-limit", metavar="SECONDS", help="wall-clock seconds each trial may take"
+        ),
+    ] = 600.0,
+) -> None:
+    """Two methods' trial videos side by side, in step and labelled (for debugging)."""
+    from impact.eval.artifacts import render_side_by_side
+    from impact.eval.deadline import check_time_limit
+    from impact.eval.methods import resolve_methods
+    from impact.eval.result import TrialRequest
+    from impact.outputs import output_file
+    from impact.scene.loader import load_scene
+    from impact.semantics.providers import make_provider
+
+    check_time_limit(time_limit, "--time-limit")
+    ids = resolve_methods(methods, "--methods")
+    if len(ids) != 2 or ids[0] == ids[1]:
+        raise InputError(f"--methods {methods!r}: name two different methods, left,right")
+    load_scene(scene)
+    make_provider(costs)
+    output_file(out_file, "--out", (".mp4",))
+    requests = tuple(TrialRequest(scene=scene, method=m, seed=seed, costs=costs) for m in ids)
+    done = render_side_by_side(requests, out_file, time_limit)  # type: ignore[arg-type]
+    for r in done.results:
+        outcome = r.error or r.plan_message or ("success" if r.success else "failure")
+        print(f"{r.method}: {r.ended.value} ({outcome})")
+    if not done.frames:
+        typer.echo("error: a trial wrote no video (see above); nothing written", err=True)
+        raise typer.Exit(EXIT_FAILED)
+    print(f"wrote {done.out} ({done.frames} frames)")
 
 
 @app.command()

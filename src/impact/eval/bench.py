@@ -5,6 +5,12 @@ seed, requested costs, config hash). Trials already in `DIR/results.sqlite` unde
 are skipped; the rest run on an executor and are stored by this process, one commit each,
 as they finish. Trial k of every (scene, method) uses seed k, so for the same k every method
 sees the same jittered scene. See docs/architecture.md, "Benchmark runs".
+
+With `videos` / `figures` each trial that runs also writes its video / figure at
+`artifact_path(out, "videos" | "figures", key)` (`eval/artifacts.py`). Pictures change no
+metric, so they are not in the config hash, and a resumed run does not run a stored trial
+again just to add its pictures: those come from a run into a new folder, or from
+`impact plan --video/--figure` for one trial.
 """
 
 from __future__ import annotations
@@ -20,6 +26,7 @@ from pathlib import Path
 from typing import Any, Protocol
 
 from impact.errors import InputError
+from impact.eval.artifacts import BenchPictures, slug
 from impact.eval.deadline import DEFAULT_TRIAL_TIME_LIMIT_S, check_time_limit
 from impact.eval.executors import EXECUTORS, TrialExecutor, make_executor, shutdown_quietly
 from impact.eval.methods import METHODS, CostSource, resolve_methods
@@ -64,6 +71,8 @@ class BenchSpec:
     out: Path = Path("out/bench")
     retry_errors: bool = False  # run error and wall-clock-limited trials again (replacing rows)
     trial_time_limit_s: float = DEFAULT_TRIAL_TIME_LIMIT_S  # wall-clock seconds per trial
+    videos: bool = False  # each trial run writes its front-camera video (MP4)
+    figures: bool = False  # each trial run writes its trial figure (PNG)
 
     def arguments(self) -> dict[str, Any]:
         out = dataclasses.asdict(self)
@@ -316,7 +325,9 @@ def run_bench(
     t0 = time.perf_counter()
     with _exclusive(spec.out), ResultStore(spec.out / DB_NAME) as store:
         todo, stored = _pending(store, planned, spec.retry_errors)
-        executor = (executor_factory or _executor_for(spec))()  # Ray may be missing: exit 2
+        pictures = _pictures_for(spec, planned, todo)
+        factory = executor_factory or _executor_for(spec, pictures)
+        executor = factory()  # Ray may be missing: exit 2
         finished = False
         try:
             run = _BenchRun(store, spec, len(planned), len(planned) - len(todo))
@@ -390,7 +401,31 @@ class _BenchRun:
         self.store.update_run(self.run_id, **self.counts)
 
 
-def _executor_for(spec: BenchSpec) -> Callable[[], TrialExecutor]:
+def _pictures_for(
+    spec: BenchSpec, planned: Sequence[PlannedTrial], todo: Sequence[PlannedTrial]
+) -> BenchPictures | None:
+    """The trial function that writes the requested pictures (None: none wanted), with the
+    folders they go to created now (InputError before any trial runs)."""
+    if not (spec.videos or spec.figures):
+        return None
+    kinds = [k for k, wanted in (("videos", spec.videos), ("figures", spec.figures)) if wanted]
+    for scene in sorted({t.key.scene for t in todo}):
+        for kind in kinds:
+            output_dir(spec.out / kind / slug(scene), "--out")
+    keys = {
+        (t.request.scene, t.request.method): (t.key.scene, t.key.costs, t.key.config_hash)
+        for t in planned
+    }
+    return BenchPictures(spec.out, spec.videos, spec.figures, keys)
+
+
+def _executor_for(
+    spec: BenchSpec, trial_fn: BenchPictures | None = None
+) -> Callable[[], TrialExecutor]:
     return lambda: make_executor(
-        spec.executor, spec.workers, spec.address, time_limit_s=spec.trial_time_limit_s
+        spec.executor,
+        spec.workers,
+        spec.address,
+        trial_fn=trial_fn,
+        time_limit_s=spec.trial_time_limit_s,
     )

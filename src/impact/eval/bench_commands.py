@@ -218,6 +218,22 @@ def bench(
             "ended=time_limit (a failure), and the run goes on",
         ),
     ] = DEFAULT_TRIAL_TIME_LIMIT_S,
+    videos: Annotated[
+        bool,
+        typer.Option(
+            "--videos",
+            help="each trial run also writes its front-camera video, DIR/videos/SCENE/...mp4 "
+            "(stored trials are not run again for it)",
+        ),
+    ] = False,
+    figures: Annotated[
+        bool,
+        typer.Option(
+            "--figures",
+            help="each trial run also writes its figure, DIR/figures/SCENE/...png; the report "
+            "links failed trials to theirs",
+        ),
+    ] = False,
     quiet: Annotated[bool, typer.Option("--quiet", help="plain log lines, no live bar")] = False,
 ) -> None:
     """Run trials (resumable) into DIR/results.sqlite, then write the tables and figures."""
@@ -236,6 +252,8 @@ def bench(
         out=out_dir,
         retry_errors=retry_errors,
         trial_time_limit_s=trial_time_limit,
+        videos=videos,
+        figures=figures,
     )
     observer = RichObserver(err) if err.is_terminal and not quiet else LogObserver(err)
     try:

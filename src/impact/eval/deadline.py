@@ -22,6 +22,11 @@ IMPACT_BENCH_FAIL holds comma-separated `scene:method:seed` triples; a matching 
 abruptly (as a segfault in PyBullet or OMPL would), with `:hang` it blocks forever in C code
 holding the GIL and deaf to SIGINT and SIGTERM (as PyBullet's IK did). It is for testing the
 bench's failure handling; nothing sets it by default.
+
+A trial function that writes files (videos, figures: `eval/artifacts.PictureTrial`) writes
+them under partial names and renames them when complete; when the child is killed or dies
+before answering, `run_trial_limited` calls the function's `abandoned(request)`, which
+removes what the child left, so the final paths only ever hold complete files.
 """
 
 from __future__ import annotations
@@ -167,12 +172,15 @@ def run_trial_limited(
     proc.start()
     send.close()
     grace_s = EXIT_GRACE_S
+    answered = False
     try:
         if not receive.poll(limit_s):
             grace_s = 0.0
             return time_limit_result(request, limit_s)
         try:
-            return receive.recv()
+            result = receive.recv()
+            answered = True
+            return result
         except EOFError:  # the child died without a word
             proc.join(timeout=EXIT_GRACE_S)
             return error_result(request, _death(proc.exitcode))
@@ -182,3 +190,5 @@ def run_trial_limited(
     finally:
         receive.close()
         _end(proc, grace_s)
+        if not answered and (abandoned := getattr(trial_fn, "abandoned", None)) is not None:
+            abandoned(request)  # after the child is gone: it can write nothing more

@@ -13,6 +13,10 @@ with 95% Wilson intervals). Statistics (docs/architecture.md, "Benchmark runs"):
   unsafe displacement per trial is the largest of its unsafe objects';
 - the success interval is Wilson's score interval at 95 % (z = 1.959964).
 
+When trials have figures (`bench --figures`), `table.md` ends with a "Failed trials"
+section: every reported trial that did not succeed and has a figure, linked relative to
+the run folder.
+
 The report only reads `results.sqlite` (opened read-only); `--costs` must name a provider
 some stored trial used.
 """
@@ -27,6 +31,7 @@ from dataclasses import dataclass
 from pathlib import Path
 
 from impact.errors import PATH_CHARS, InputError, literal
+from impact.eval.artifacts import artifact_path
 from impact.eval.methods import GROUPS, METHODS, CostSource
 from impact.eval.result import WALL_CLOCK_LIMIT, TrialEnd, TrialResult
 from impact.eval.store import DB_NAME, ResultStore, StoredTrial
@@ -262,8 +267,56 @@ def _provenance_lines(trials: Sequence[StoredTrial], costs: str) -> list[str]:
     return lines
 
 
-def table_md(rows: Sequence[MethodRow], trials: Sequence[StoredTrial], costs: str) -> str:
-    """Table I as Markdown: rates in %, contact in s, unsafe displacement in cm."""
+def failed_figures(out: Path, trials: Sequence[StoredTrial]) -> list[tuple[StoredTrial, str]]:
+    """(trial, figure path relative to `out`) for each failed trial whose figure exists."""
+    found = []
+    for t in trials:
+        if t.result.success:
+            continue
+        figure = artifact_path(out, "figures", t.key)
+        if figure.is_file():
+            found.append((t, figure.relative_to(out).as_posix()))
+    return found
+
+
+def failed_trials_md(figures: Sequence[tuple[StoredTrial, str]]) -> list[str]:
+    """The "Failed trials" section: one line per failed trial with its figure's link."""
+    if not figures:
+        return []
+    lines = ["", "## Failed trials", ""]
+    for t, link in figures:
+        r = t.result
+        why = r.ended.value + (f" ({r.status})" if r.status != "found" else "")
+        if r.ended is TrialEnd.REACHED:
+            why += ", " + ", ".join(_why_not_success(r))
+        lines.append(
+            f"- `{t.key.scene}` / `{t.key.method}` / seed {t.key.seed}: {why}: [figure]({link})"
+        )
+    return lines
+
+
+def _why_not_success(r: TrialResult) -> list[str]:
+    """Which success condition a trial that reached its target failed (paper Sec. V-D)."""
+    from impact.eval.metrics import MAX_CONTACT_S, MAX_PATH_COST, MAX_UNSAFE_DISPLACEMENT_M
+
+    out = []
+    if r.path_cost >= MAX_PATH_COST:
+        out.append(f"path cost {r.path_cost:g}")
+    if r.contact_duration >= MAX_CONTACT_S:
+        out.append(f"contact {r.contact_duration:.1f} s")
+    if r.unsafe_displacement >= MAX_UNSAFE_DISPLACEMENT_M:
+        out.append(f"unsafe object moved {100 * r.unsafe_displacement:.1f} cm")
+    return out or ["not a success"]
+
+
+def table_md(
+    rows: Sequence[MethodRow],
+    trials: Sequence[StoredTrial],
+    costs: str,
+    figures: Sequence[tuple[StoredTrial, str]] = (),
+) -> str:
+    """Table I as Markdown: rates in %, contact in s, unsafe displacement in cm; then the
+    failed trials' figures (`failed_figures`), when there are any."""
     lines = [
         "# Benchmark results",
         "",
@@ -293,6 +346,7 @@ def table_md(rows: Sequence[MethodRow], trials: Sequence[StoredTrial], costs: st
             _success_cell(r),
         ]
         lines.append("| " + " | ".join(cells) + " |")
+    lines += failed_trials_md(figures)
     return "\n".join(lines) + "\n"
 
 
@@ -409,7 +463,7 @@ def write_report(out: Path, costs: str | None = None) -> Report:
         path.write_text(text, encoding="utf-8")
         written.append(path)
 
-    write("table.md", table_md(rows, trials, chosen))
+    write("table.md", table_md(rows, trials, chosen, failed_figures(out, trials)))
     write("table.csv", table_csv(rows))
     write("by_scene.csv", by_scene_csv(trials))
     table2 = ablation(rows)

@@ -53,6 +53,7 @@ class TrialResult(BaseModel):
     unsafe_displacement: float = 0.0  # max displacement of the scene's unsafe objects, metres
     success: bool = False
     planning_time_s: float = 0.0
+    execution_duration_s: float = 0.0  # simulated seconds executed, all parts (0: no plan)
     plan_cost: float = 0.0  # the planner's own objective value
     primitives: list[dict[str, Any]] = Field(default_factory=list)
     stage_times_s: dict[str, float] = Field(default_factory=dict)

@@ -8,6 +8,7 @@ import logging
 import math
 import time
 import traceback
+from typing import TYPE_CHECKING
 
 import numpy as np
 
@@ -21,6 +22,9 @@ from impact.planning.waypoints import plan_waypoints
 from impact.scene.loader import load_scene
 from impact.sim.rollout import ExecutionEnd, Rollout
 from impact.sim.world import Waypoint, World
+
+if TYPE_CHECKING:
+    from impact.eval.artifacts import TrialFiles
 
 log = logging.getLogger(__name__)
 
@@ -39,10 +43,14 @@ def object_costs(request: TrialRequest, source: CostSource, spec, observation):
     return dict(rated.costs), rated.provider, list(rated.warnings)
 
 
-def run_trial(request: TrialRequest) -> TrialResult:
-    """Run one trial; a failure inside becomes a result with status 'error', never a raise."""
+def run_trial(request: TrialRequest, files: TrialFiles | None = None) -> TrialResult:
+    """Run one trial; a failure inside becomes a result with status 'error', never a raise.
+
+    With `files`, the trial also writes its video and figure (`_Pictures`); they change
+    nothing in the trial, and one that raises leaves no partial file behind.
+    """
     try:
-        return _run(request)
+        return _run(request, files)
     except Exception as exc:  # recorded, and the bench goes on
         log.debug("trial %s failed:\n%s", request, traceback.format_exc())
         return error_result(request, f"{type(exc).__name__}: {exc}")
@@ -61,9 +69,10 @@ class _ClosedLoop:
     where the tool is, the robot stops. Without
     `replan`, the whole plan runs open loop, as in the paper."""
 
-    def __init__(self, world, spec, planner, costs, push_rng, plan_rng, replan: bool):
+    def __init__(self, world, spec, planner, costs, push_rng, plan_rng, replan: bool, pictures):
         self.world, self.spec, self.planner, self.costs = world, spec, planner, costs
         self.push_rng, self.plan_rng, self.replan = push_rng, plan_rng, replan
+        self.pictures = pictures
         self.times: dict[str, float] = {"execute": 0.0}
         self.warnings: list[str] = []
         self.primitives: list = []
@@ -129,7 +138,9 @@ class _ClosedLoop:
 
     def _execute(self, waypoints) -> Rollout:
         t0 = time.perf_counter()
-        out = self.world.execute(waypoints, stop_at=self.spec.target)
+        out = self.world.execute(
+            waypoints, stop_at=self.spec.target, recorder=self.pictures.recorder
+        )
         self.times["execute"] += time.perf_counter() - t0
         return out
 
@@ -150,6 +161,7 @@ class _ClosedLoop:
                 f"re-plan after a push: {plan.status.value} ({plan.message}); stopped there"
             )
             return None
+        self.pictures.planned(plan)
         return again, plan
 
 
@@ -168,7 +180,7 @@ def _world(waypoints) -> list[Waypoint]:
     return [Waypoint(w.x, w.y, w.z, w.yaw) for w in waypoints]
 
 
-def _run(request: TrialRequest) -> TrialResult:
+def _run(request: TrialRequest, files: TrialFiles | None) -> TrialResult:
     times: dict[str, float] = {}
     clock = time.perf_counter()
 
@@ -181,7 +193,7 @@ def _run(request: TrialRequest) -> TrialResult:
     method = METHODS[request.method]
     spec = load_scene(request.scene)
     push_rng, plan_rng = (np.random.default_rng([request.seed, k]) for k in (1, 2))
-    with World.create(spec, seed=request.seed) as world:
+    with World.create(spec, seed=request.seed) as world, _pictures(files, spec, world) as pictures:
         lap("world")
         observation = world.observe()
         lap("observe")
@@ -208,7 +220,7 @@ def _run(request: TrialRequest) -> TrialResult:
         )
         if not plan.found:
             m = no_motion_metrics(spec)
-            return TrialResult(
+            result = TrialResult(
                 **common,
                 ended=TrialEnd.NO_PLAN,
                 planning_time_s=plan.planning_time_s,
@@ -216,7 +228,10 @@ def _run(request: TrialRequest) -> TrialResult:
                 stage_times_s=times,
                 warnings=warnings,
             )
-        loop = _ClosedLoop(world, spec, planner, costs, push_rng, plan_rng, method.replan)
+            pictures.finish(result, observation, seen.maps, None)
+            return result
+        pictures.planned(plan)
+        loop = _ClosedLoop(world, spec, planner, costs, push_rng, plan_rng, method.replan, pictures)
         rollout = loop.run(problem, plan)
         times.update(loop.times)
         clock = time.perf_counter()
@@ -225,19 +240,141 @@ def _run(request: TrialRequest) -> TrialResult:
         lap("metrics")
         common |= dict(
             planning_time_s=plan.planning_time_s + loop.replanning_time_s,
+            execution_duration_s=rollout.duration_s,
             primitives=[dataclasses.asdict(p) for p in loop.primitives],
             warnings=warnings,
         )
-    ended = TrialEnd.REACHED if m.reach_target else _ENDS.get(rollout.end, TrialEnd.MISSED)
-    return TrialResult(
-        **common,
-        ended=ended,
-        reach_target=m.reach_target,
-        path_cost=m.path_cost,
-        contact_duration=m.contact_duration,
-        displacement=m.displacement,
-        unsafe_displacement=m.unsafe_displacement,
-        success=m.success,
-        touched=list(m.touched),
-        stage_times_s=times,
-    )
+        ended = TrialEnd.REACHED if m.reach_target else _ENDS.get(rollout.end, TrialEnd.MISSED)
+        result = TrialResult(
+            **common,
+            ended=ended,
+            reach_target=m.reach_target,
+            path_cost=m.path_cost,
+            contact_duration=m.contact_duration,
+            displacement=m.displacement,
+            unsafe_displacement=m.unsafe_displacement,
+            success=m.success,
+            touched=list(m.touched),
+            stage_times_s=times,
+        )
+        pictures.finish(result, observation, seen.maps, rollout)
+        return result
+
+
+class _NoPictures:
+    """A trial that writes no pictures."""
+
+    recorder = None
+
+    def planned(self, plan) -> None:
+        pass
+
+    def finish(self, result, observation, maps, rollout) -> None:
+        pass
+
+    def __enter__(self) -> _NoPictures:
+        return self
+
+    def __exit__(self, *exc) -> None:
+        pass
+
+
+def _pictures(files: TrialFiles | None, spec, world) -> _Pictures | _NoPictures:
+    return _Pictures(files, spec, world) if files and files.paths() else _NoPictures()
+
+
+class _Pictures:
+    """A trial's video and figure, fed as the trial goes: the recorder renders the front
+    camera during every execution (`sim/recording.py`), each plan is drawn from the moment
+    it is made, and `finish` closes the video and writes the figure. Nothing here touches
+    the trial's random generators or its world's state (rendering reads poses only)."""
+
+    def __init__(self, files: TrialFiles, spec, world: World):
+        self.files, self.spec, self.world = files, spec, world
+        self.plans: list = []
+        self.video = None
+        self.recorder = None
+        if files.video is not None:
+            from impact.sim.cameras import intrinsics_of, world_from_camera
+            from impact.sim.recording import (
+                VIDEO_FPS,
+                VIDEO_SIZE,
+                CameraRecorder,
+                recording_camera,
+            )
+            from impact.viz.video import TrialVideo
+
+            cam = recording_camera(world.config.cameras, files.video_size or VIDEO_SIZE)
+            K, T = intrinsics_of(cam), world_from_camera(cam)
+            size = (cam.width, cam.height)
+            self.video = TrialVideo(files.video, size, K, T, spec.target, VIDEO_FPS)
+            self.recorder = CameraRecorder(self.video, cam, VIDEO_FPS)
+
+    def __enter__(self) -> _Pictures:
+        return self
+
+    def __exit__(self, exc_type, exc, tb) -> None:
+        if self.video is not None:  # the trial raised before `finish`: no half video
+            self.video.discard()
+
+    def planned(self, plan) -> None:
+        """The plan executed from now on (the first, or a re-plan)."""
+        self.plans.append(plan)
+        if self.video is not None:
+            self.video.show_plan(plan.path_xy(), _pushes(plan))
+
+    def finish(self, result: TrialResult, observation, maps, rollout: Rollout | None) -> None:
+        if self.video is not None:
+            self.recorder.start(self.world)  # without a plan: the one frame of the scene
+            video, self.video = self.video, None
+            video.close()
+        if self.files.figure is not None:
+            from impact.viz.trial_figure import trial_figure
+
+            trial_figure(self._picture(result, observation, maps, rollout), self.files.figure)
+
+    def _picture(self, result: TrialResult, observation, maps, rollout: Rollout | None):
+        from impact.perception.marks import mark_objects
+        from impact.semantics.rating import scene_labels
+        from impact.viz.trial_figure import ObjectTrace, TrialPicture
+
+        world, spec = self.world, self.spec
+        names = world.object_names
+        if rollout is None:
+            first = last = world.object_poses()
+            contact, dt = np.zeros((0, len(names)), dtype=bool), world.config.time_step_s
+            executed = np.zeros((0, 2))
+        else:
+            first, last = rollout.poses[0], rollout.poses[-1]
+            contact, dt = rollout.contact, rollout.time_step_s
+            executed = rollout.tool_path[:, :2]
+        objects = []
+        for j, name in enumerate(names):
+            touched = contact[:, j]
+            objects.append(
+                ObjectTrace(
+                    name=name,
+                    start_xy=world.footprint_at(name, first[j]),
+                    end_xy=world.footprint_at(name, last[j]),
+                    displacement_m=result.displacement.get(name, 0.0),
+                    contact_s=float(touched.sum() * dt),
+                    first_contact_s=float(np.argmax(touched) * dt) if touched.any() else None,
+                )
+            )
+        outcome = "success" if result.success else "failure"
+        status = "" if result.status == "found" else f" ({result.status})"
+        return TrialPicture(
+            title=f"{spec.name} / {result.method} / seed {result.seed}: "
+            f"{result.ended.value}{status}, {outcome}",
+            marked_image=mark_objects(observation.front, spec.names, scene_labels(spec)).image,
+            maps=maps,
+            planned_xy=tuple(plan.path_xy() for plan in self.plans),
+            pushes_xy=tuple(p for plan in self.plans for p in _pushes(plan)),
+            executed_xy=executed,
+            objects=tuple(objects),
+            target=spec.target,
+        )
+
+
+def _pushes(plan) -> list[tuple[tuple[float, float], tuple[float, float]]]:
+    return [(tuple(p.start), tuple(p.end)) for p in plan.primitives if isinstance(p, Push)]

@@ -80,3 +80,37 @@ def render(
         intrinsics=K,
         world_from_camera=T,
     )
+
+
+def render_colour(
+    client: int,
+    cam: CameraConfig,
+    label_of_body: np.ndarray,
+    segmentation: bool,
+) -> tuple[np.ndarray, np.ndarray | None]:
+    """Render RGB only, and the labels when `segmentation` (skipping them saves ~15 %).
+
+    label_of_body: (B,) int32 label index of each PyBullet body id (BACKGROUND for none).
+    Returns rgb (H, W, 3) uint8 and labels (H, W) int32 or None. Nothing in the physics
+    changes: PyBullet only reads the bodies' poses to draw them.
+    """
+    T = world_from_camera(cam)
+    proj = pb.computeProjectionMatrixFOV(cam.fov_deg, cam.width / cam.height, cam.near_m, cam.far_m)
+    _, _, rgba, _, seg = pb.getCameraImage(
+        cam.width,
+        cam.height,
+        viewMatrix=_gl_view_matrix(T),
+        projectionMatrix=proj,
+        renderer=pb.ER_TINY_RENDERER,
+        flags=0 if segmentation else pb.ER_NO_SEGMENTATION_MASK,
+        physicsClientId=client,
+    )
+    rgb = np.asarray(rgba, dtype=np.uint8).reshape(cam.height, cam.width, 4)[..., :3].copy()
+    if not segmentation:
+        return rgb, None
+    seg = np.asarray(seg, dtype=np.int64).reshape(cam.height, cam.width)
+    body = np.where(seg >= 0, seg & ((1 << 24) - 1), -1)
+    inside = (body >= 0) & (body < len(label_of_body))
+    labels = np.full(seg.shape, BACKGROUND, dtype=np.int32)
+    labels[inside] = label_of_body[body[inside]]
+    return rgb, labels

@@ -17,6 +17,7 @@ from impact.sim._pybullet import pb
 from impact.sim.rollout import ExecutionEnd, Rollout
 
 if TYPE_CHECKING:
+    from impact.sim.recording import CameraRecorder
     from impact.sim.world import Waypoint, World
 
 
@@ -41,8 +42,10 @@ def run_waypoints(
     waypoints: list[Waypoint],
     stop_at: str | None = None,
     stop_distance_m: float = 0.01,
+    recorder: CameraRecorder | None = None,
 ) -> Rollout:
-    """Execute and record; see the module docstring for the stopping rules."""
+    """Execute and record; see the module docstring for the stopping rules. A `recorder`
+    renders the camera as the execution goes (`sim/recording.py`); it changes nothing."""
     cfg = world.config
     dt = cfg.time_step_s
     client = world.client
@@ -75,6 +78,8 @@ def run_waypoints(
     best_gap = math.inf
     end = ExecutionEnd.TIME_LIMIT
     step = 0
+    if recorder is not None:
+        recorder.start(world)
     while step < max_steps:
         if seg < n_seg:
             carrot = points[seg] + frac * (points[seg + 1] - points[seg])
@@ -102,6 +107,8 @@ def run_waypoints(
             if j is not None:
                 row[j] = True
         contact_rows.append(row)
+        if recorder is not None:
+            recorder.stepped(world, row)
         pos, yaw = robot.tool_pose()
         tool_rows.append((float(pos[0]), float(pos[1]), float(pos[2]), float(yaw)))
         if step % log_every == 0:

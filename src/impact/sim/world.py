@@ -9,19 +9,23 @@ import math
 from collections.abc import Sequence
 from dataclasses import dataclass
 from pathlib import Path
+from typing import TYPE_CHECKING
 
 import numpy as np
 
 from impact.scene.assets import build_asset, get_asset
 from impact.scene.jitter import jittered_poses
 from impact.scene.observation import Observation
-from impact.scene.placement import Placement, resolve_placements
+from impact.scene.placement import Placement, footprint_in_world, resolve_placements
 from impact.scene.spec import SceneSpec
 from impact.sim._pybullet import pb
 from impact.sim.cameras import render
 from impact.sim.config import SimConfig
 from impact.sim.panda import Panda
 from impact.sim.rollout import ObjectPose, Rollout
+
+if TYPE_CHECKING:
+    from impact.sim.recording import CameraRecorder
 
 TABLE_HALF_EXTENTS = (0.65, 0.70, 0.025)  # metres
 TABLE_CENTRE = (0.50, 0.0, -0.025)  # metres: the top face at z = 0
@@ -145,6 +149,19 @@ class World:
         link_pos, _ = pb.multiplyTransforms(pos, orn, inv_pos, inv_orn)
         return np.asarray(link_pos)
 
+    def footprint_at(self, name: str, pose: ObjectPose) -> np.ndarray:
+        """(K, 2) world x, y [m] of an object's footprint polygon when its centre of mass and
+        orientation are `pose` (a logged pose). Turned by the object's heading only: an
+        object that tipped over keeps its standing outline."""
+        pl = self.placements[name]
+        c, s = math.cos(pl.yaw), math.sin(pl.yaw)
+        local = (pl.footprint_xy - (pl.x, pl.y)) @ np.array([[c, -s], [s, c]])
+        com_local = pb.getDynamicsInfo(self.bodies[name], -1, physicsClientId=self.client)[3]
+        rot = np.asarray(pb.getMatrixFromQuaternion(pose.orientation)).reshape(3, 3)
+        origin = np.asarray(pose.position) - rot @ np.asarray(com_local)
+        yaw = math.atan2(rot[1, 0], rot[0, 0])
+        return footprint_in_world(local, float(origin[0]), float(origin[1]), yaw)
+
     def object_yaw(self, name: str) -> float:
         """Heading [rad] of an object's x axis now."""
         x, y, z, w = self.object_pose(name).orientation
@@ -192,15 +209,17 @@ class World:
         waypoints: Sequence[Waypoint],
         stop_at: str | None = None,
         stop_distance_m: float = 0.01,
+        recorder: CameraRecorder | None = None,
     ) -> Rollout:
         """Drive the tool centre along the waypoints; log contacts and object poses.
 
         With `stop_at`, execution also ends as soon as the gripper is within
         `stop_distance_m` of that object (the paper's trials end when the target is reached).
+        A `recorder` (`sim/recording.py`) renders video frames on the way; it changes nothing.
         """
         from impact.sim.execution import run_waypoints
 
-        return run_waypoints(self, list(waypoints), stop_at, stop_distance_m)
+        return run_waypoints(self, list(waypoints), stop_at, stop_distance_m, recorder)
 
 
 def _spawn_table(client: int) -> int:
