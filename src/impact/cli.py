@@ -11,6 +11,7 @@ import typer
 from rich.console import Console
 from rich.table import Table
 
+from impact.capture.commands import register as register_capture
 from impact.errors import (
     EXIT_BAD_INPUT,
     EXIT_FAILED,
@@ -37,6 +38,7 @@ app.add_typer(scenes_app, name="scenes")
 register_semantics(app)
 register_bench(app)
 register_study(app)
+register_capture(app)
 
 out = Console()
 err = Console(stderr=True)
@@ -177,7 +179,9 @@ def costmap(
 @app.command()
 @handles_bad_input
 def plan(
-    scene: Annotated[str, typer.Argument(help="bundled name or YAML path")],
+    scene: Annotated[
+        str | None, typer.Argument(help="bundled name or YAML path (or give --captures)")
+    ] = None,
     method: Annotated[str, typer.Option(help="method id (see docs: impact, cf_astar, ...)")] = (
         "impact"
     ),
@@ -212,13 +216,51 @@ def plan(
             "objects at start and end",
         ),
     ] = None,
+    captures: Annotated[
+        Path | None,
+        typer.Option(
+            "--captures",
+            metavar="DIR",
+            help="plan from an RGB-D capture folder (docs/captures.md), without the simulator",
+        ),
+    ] = None,
+    out_dir: Annotated[
+        Path | None,
+        typer.Option(
+            "--out",
+            metavar="DIR",
+            help="with --captures: trajectory.json/.csv, figure.png, summary.json go here",
+        ),
+    ] = None,
+    execute: Annotated[
+        bool,
+        typer.Option(
+            "--execute",
+            help="with --captures: replay the trajectory in the simulator (folders made by "
+            "`impact capture`)",
+        ),
+    ] = False,
 ) -> None:
-    """Plan and execute one trial in PyBullet and print its metrics."""
+    """Plan and execute one trial in PyBullet and print its metrics; or, with --captures,
+    plan from RGB-D images on disk and export the trajectory."""
+    if captures is not None:
+        from impact.capture.commands import plan_captures_command
+
+        if video is not None or figure is not None:
+            raise InputError(
+                "--video and --figure are for simulated scenes; with --captures "
+                "the figure is written to --out"
+            )
+        plan_captures_command(captures, out_dir, costs, method, seed, execute, as_json, scene)
+        return
+    if scene is None:
+        raise InputError("plan: give a SCENE, or --captures DIR")
+    if out_dir is not None or execute:
+        raise InputError("--out and --execute are for --captures DIR")
     from impact.eval.artifacts import FilesTrial, TrialFiles
     from impact.eval.deadline import check_time_limit, run_trial_limited
     from impact.eval.methods import resolve_methods
     from impact.eval.result import WALL_CLOCK_LIMIT, TrialRequest
-    from impact.outputs import output_file
     from impact.scene.loader import load_scene
     from impact.semantics.providers import make_provider
 
@@ -229,10 +271,10 @@ def plan(
     (method_id,) = ids
     load_scene(scene)  # bad scene files fail here, with one line
     make_provider(costs)  # a bad --costs or a missing key fails here, exit 2
-    files = TrialFiles(
-        video=output_file(video, "--video", (".mp4",)) if video is not None else None,
-        figure=output_file(figure, "--figure", (".png",)) if figure is not None else None,
-    )
+    for path, flag, suffix in ((video, "--video", ".mp4"), (figure, "--figure", ".png")):
+        if path is not None:
+            _picture_path(path, flag, suffix)
+    files = TrialFiles(video=video, figure=figure)
     request = TrialRequest(scene=scene, method=method_id, seed=seed, costs=costs)
     result = run_trial_limited(request, time_limit, FilesTrial(files) if files.paths() else None)
     if as_json:
@@ -256,7 +298,10 @@ def plan(
         out.print(table)
         if result.error:
             typer.echo(f"error: {result.error}", err=True)
-        if result.measured:  # (a trial that failed wrote nothing)
+        unwritten = [w for w in result.warnings if " was not written " in w]
+        for warning in unwritten:
+            typer.echo(f"warning: {warning}", err=True)
+        if result.measured and not unwritten:  # (a trial that failed wrote nothing)
             for path in files.paths():
                 print(f"wrote {path}")
     if result.status == WALL_CLOCK_LIMIT:
@@ -265,13 +310,35 @@ def plan(
         raise typer.Exit(EXIT_FAILED)
 
 
+def _picture_path(path: Path, flag: str, suffix: str) -> Path:
+    """Check a picture's path, and the partial name it is written under first (9
+    characters longer: `viz/publish.py`), before any trial runs."""
+    from impact.outputs import output_file
+    from impact.viz.publish import partial_path
+
+    output_file(path, flag, (suffix,))
+    try:
+        output_file(partial_path(path), flag, (suffix,))
+    except InputError:
+        raise InputError(
+            f"{flag} {path}: the name is too long for this file system (the file is written "
+            "under a name 9 characters longer first)"
+        ) from None
+    return path
+
+
 @app.command()
 @handles_bad_input
 def render(
     scene: Annotated[str, typer.Argument(help="bundled name or YAML path")],
     out_file: Annotated[
-        Path, typer.Option("--out", metavar="FILE.mp4", help="the side-by-side video")
-    ],
+        Path | None,
+        typer.Option(
+            "--out",
+            metavar="FILE.mp4",
+            help="the side-by-side video [default: out/render/SCENE_LEFT_vs_RIGHT_sSEED.mp4]",
+        ),
+    ] = None,
     methods: Annotated[
         str, typer.Option(help="two method ids, comma-separated: left,right")
     ] = "impact,cf_astar",
@@ -291,7 +358,6 @@ def render(
     from impact.eval.deadline import check_time_limit
     from impact.eval.methods import resolve_methods
     from impact.eval.result import TrialRequest
-    from impact.outputs import output_file
     from impact.scene.loader import load_scene
     from impact.semantics.providers import make_provider
 
@@ -301,7 +367,11 @@ def render(
         raise InputError(f"--methods {methods!r}: name two different methods, left,right")
     load_scene(scene)
     make_provider(costs)
-    output_file(out_file, "--out", (".mp4",))
+    if out_file is None:
+        left, right = ids
+        out_file = Path("out/render") / f"{Path(scene).stem}_{left}_vs_{right}_s{seed}.mp4"
+        output_dir(out_file.parent)
+    _picture_path(out_file, "--out", ".mp4")
     requests = tuple(TrialRequest(scene=scene, method=m, seed=seed, costs=costs) for m in ids)
     done = render_side_by_side(requests, out_file, time_limit)  # type: ignore[arg-type]
     for r in done.results:

@@ -60,6 +60,24 @@ def test_every_trial_has_its_video_and_figure_at_artifact_path(run):
     assert not [n for n in names if ".partial" in n]
 
 
+def test_the_study_copy_has_the_same_frames_without_the_overlays(run):
+    spec, _, stored = run
+    moved = [t for t in stored if t.result.execution_duration_s > 0]
+    assert moved, "the short reach executes"
+    for t in moved:
+        annotated = iio.mimread(artifact_path(spec.out, "videos", t.key), memtest=False)
+        clean = iio.mimread(artifact_path(spec.out, "study_videos", t.key), memtest=False)
+        assert len(clean) == len(annotated)
+        # The clock (top left) is in both; the planned path below it only in the annotated.
+        body = (slice(40, None), slice(None))
+        differs = [
+            abs(a[body].astype(int) - c[body].astype(int)).max()
+            for a, c in zip(annotated, clean, strict=True)
+        ]
+        assert max(differs) > 100  # the cyan path / orange push / outlines
+        assert clean[0].shape == annotated[0].shape
+
+
 def test_the_report_links_each_failed_trial_to_its_figure(run):
     spec, _, stored = run
     text = (spec.out / "table.md").read_text()

@@ -90,3 +90,23 @@ def test_a_child_killed_at_the_time_limit_leaves_no_file(tmp_path):
     failed = run_trial_limited(bad, 60.0, FilesTrial(files))
     assert failed.ended is TrialEnd.ERROR
     assert sorted(p.name for p in tmp_path.iterdir()) == ["v.mp4"]
+
+
+def test_a_picture_that_cannot_be_written_is_a_warning_not_a_changed_result(tmp_path, monkeypatch):
+    from impact.viz import mp4
+
+    scene = str(write_short_reach(tmp_path))
+    request = TrialRequest(scene=scene, method="impact", seed=0)
+    plain = run_trial(request)
+
+    def full_disk(self):
+        self.discard()
+        raise mp4.VideoError(f"{self.path}: the video could not be written (No space left)")
+
+    monkeypatch.setattr(mp4.Mp4Writer, "close", full_disk)
+    files = TrialFiles(video=tmp_path / "v.mp4")
+    seen = run_trial(request, files)
+    assert seen.ended is plain.ended and seen.success == plain.success
+    assert seen.path_cost == plain.path_cost and seen.error is None
+    assert any("the video was not written" in w for w in seen.warnings)
+    assert not (tmp_path / "v.mp4").exists()

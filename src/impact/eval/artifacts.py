@@ -22,8 +22,11 @@ from typing import Literal
 from impact.eval.result import TrialRequest, TrialResult
 from impact.eval.store import TrialKey
 
-ArtifactKind = Literal["videos", "figures"]
-SUFFIX: dict[str, str] = {"videos": ".mp4", "figures": ".png"}
+# videos: the front camera with the planned path and touch outlines drawn (for debugging);
+# study_videos: the same frames with nothing but the clock, for the blind user study (the
+# overlays would mark the methods that plan pushes); figures: the per-trial PNG.
+ArtifactKind = Literal["videos", "study_videos", "figures"]
+SUFFIX: dict[str, str] = {"videos": ".mp4", "study_videos": ".mp4", "figures": ".png"}
 
 
 def slug(text: str) -> str:
@@ -47,10 +50,13 @@ class TrialFiles:
 
     video: Path | None = None  # H.264 MP4 of the front camera (`viz/video.py`)
     figure: Path | None = None  # PNG (`viz/trial_figure.py`)
+    study_video: Path | None = None  # the same frames without overlays (needs `video`)
     video_size: tuple[int, int] | None = None  # width, height [px]; None: VIDEO_SIZE
 
     def paths(self) -> tuple[Path, ...]:
-        return tuple(p for p in (self.video, self.figure) if p is not None)
+        return tuple(
+            p for p in (self.video, self.figure, self.study_video) if p is not None
+        )
 
 
 class PictureTrial:
@@ -108,6 +114,7 @@ class BenchPictures(PictureTrial):
         return TrialFiles(
             video=artifact_path(self.run_dir, "videos", key) if self.videos else None,
             figure=artifact_path(self.run_dir, "figures", key) if self.figures else None,
+            study_video=artifact_path(self.run_dir, "study_videos", key) if self.videos else None,
         )
 
 

@@ -408,7 +408,8 @@ def _pictures_for(
     folders they go to created now (InputError before any trial runs)."""
     if not (spec.videos or spec.figures):
         return None
-    kinds = [k for k, wanted in (("videos", spec.videos), ("figures", spec.figures)) if wanted]
+    wanted = (("videos", spec.videos), ("study_videos", spec.videos), ("figures", spec.figures))
+    kinds = [k for k, want in wanted if want]
     for scene in sorted({t.key.scene for t in todo}):
         for kind in kinds:
             output_dir(spec.out / kind / slug(scene), "--out")

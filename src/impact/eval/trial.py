@@ -228,8 +228,7 @@ def _run(request: TrialRequest, files: TrialFiles | None) -> TrialResult:
                 stage_times_s=times,
                 warnings=warnings,
             )
-            pictures.finish(result, observation, seen.maps, None)
-            return result
+            return pictures.finish(result, observation, seen.maps, None)
         pictures.planned(plan)
         loop = _ClosedLoop(world, spec, planner, costs, push_rng, plan_rng, method.replan, pictures)
         rollout = loop.run(problem, plan)
@@ -257,8 +256,7 @@ def _run(request: TrialRequest, files: TrialFiles | None) -> TrialResult:
             touched=list(m.touched),
             stage_times_s=times,
         )
-        pictures.finish(result, observation, seen.maps, rollout)
-        return result
+        return pictures.finish(result, observation, seen.maps, rollout)
 
 
 class _NoPictures:
@@ -269,8 +267,8 @@ class _NoPictures:
     def planned(self, plan) -> None:
         pass
 
-    def finish(self, result, observation, maps, rollout) -> None:
-        pass
+    def finish(self, result, observation, maps, rollout) -> TrialResult:
+        return result
 
     def __enter__(self) -> _NoPictures:
         return self
@@ -307,7 +305,9 @@ class _Pictures:
             cam = recording_camera(world.config.cameras, files.video_size or VIDEO_SIZE)
             K, T = intrinsics_of(cam), world_from_camera(cam)
             size = (cam.width, cam.height)
-            self.video = TrialVideo(files.video, size, K, T, spec.target, VIDEO_FPS)
+            self.video = TrialVideo(
+                files.video, size, K, T, spec.target, VIDEO_FPS, files.study_video
+            )
             self.recorder = CameraRecorder(self.video, cam, VIDEO_FPS)
 
     def __enter__(self) -> _Pictures:
@@ -323,15 +323,31 @@ class _Pictures:
         if self.video is not None:
             self.video.show_plan(plan.path_xy(), _pushes(plan))
 
-    def finish(self, result: TrialResult, observation, maps, rollout: Rollout | None) -> None:
+    def finish(
+        self, result: TrialResult, observation, maps, rollout: Rollout | None
+    ) -> TrialResult:
+        """Close the video and write the figure; `result`, with a warning for a picture that
+        could not be written (a full disk, say): a picture never changes a trial's result."""
+        failed = []
         if self.video is not None:
-            self.recorder.start(self.world)  # without a plan: the one frame of the scene
             video, self.video = self.video, None
-            video.close()
+            try:
+                self.recorder.start(self.world)  # without a plan: the one frame of the scene
+                video.close()
+            except Exception as exc:
+                video.discard()
+                failed.append(f"the video was not written ({type(exc).__name__}: {exc})")
         if self.files.figure is not None:
             from impact.viz.trial_figure import trial_figure
 
-            trial_figure(self._picture(result, observation, maps, rollout), self.files.figure)
+            try:
+                picture = self._picture(result, observation, maps, rollout)
+                trial_figure(picture, self.files.figure)
+            except Exception as exc:
+                failed.append(f"the figure was not written ({type(exc).__name__}: {exc})")
+        if not failed:
+            return result
+        return result.model_copy(update={"warnings": [*result.warnings, *failed]})
 
     def _picture(self, result: TrialResult, observation, maps, rollout: Rollout | None):
         from impact.perception.marks import mark_objects

@@ -10,7 +10,7 @@ from __future__ import annotations
 import io
 import logging
 import math
-from collections.abc import Sequence
+from collections.abc import Mapping, Sequence
 from dataclasses import dataclass, replace
 
 import numpy as np
@@ -70,7 +70,18 @@ def build_request(
 ) -> tuple[CostRequest, MarkedImage]:
     """The request for sample 0 and the marked image it shows (every object but the target)."""
     names = [o.name for o in spec.objects if o.name != spec.target]
-    marked = mark_objects(observation.front, names, scene_labels(spec))
+    return build_request_for(names, scene_labels(spec), observation, template)
+
+
+def build_request_for(
+    names: Sequence[str],
+    labels: Mapping[str, str],
+    observation: Observation,
+    template: str = DEFAULT_TEMPLATE,
+) -> tuple[CostRequest, MarkedImage]:
+    """`build_request` for objects given by name and label (a capture folder has no scene
+    file): `names` are the objects to rate, the target left out."""
+    marked = mark_objects(observation.front, names, labels)
     image = encode_png(marked.image)
     objects = tuple(RatedObject(m.number, m.name, m.label) for m in marked.marks)
     gaps, supports = observed_layout(observation, {m.name: m.number for m in marked.marks})
@@ -149,29 +160,54 @@ def rate_scene(
     template: str = DEFAULT_TEMPLATE,
 ) -> ObjectCosts:
     """Object costs for one scene view (Sec. IV-A), by object name, target -1."""
+    return rate_objects(
+        spec.name,
+        scene_labels(spec),
+        spec.target,
+        observation,
+        provider,
+        config,
+        template,
+        reference={o.name: o.reference_cost for o in spec.objects},
+    )
+
+
+def rate_objects(
+    scene: str,
+    labels: Mapping[str, str],
+    target: str,
+    observation: Observation,
+    provider: CostProvider,
+    config: CostConfig | None = None,
+    template: str = DEFAULT_TEMPLATE,
+    reference: Mapping[str, int] | None = None,
+) -> ObjectCosts:
+    """`rate_scene` for objects given as name -> label (in scene order, target included), as
+    a capture folder gives them; `reference` is empty when there is no human judgement."""
     config = config or CostConfig()
     fallback = None
     if config.fallback == "offline":
         from impact.semantics.offline import OfflineProvider
 
         fallback = OfflineProvider()
-    request, marked = build_request(spec, observation, template)
+    names = [n for n in labels if n != target]
+    request, marked = build_request_for(names, labels, observation, template)
     rated = rate_request(request, provider, config, fallback)
     warnings = rated.warnings
     by_name = {marked.name_of(n): c for n, c in rated.costs.items()}
-    by_name[spec.target] = TARGET_COST
-    ordered = {o.name: by_name[o.name] for o in spec.objects}
+    by_name[target] = TARGET_COST
+    ordered = {n: by_name[n] for n in labels}
     spread_by_name = {marked.name_of(n): s for n, s in rated.spread.items()}
     if config.samples > 1:
         wide = [f"{n} {s}" for n, s in spread_by_name.items() if s > 0]
         if wide:
             warnings = (*warnings, f"samples disagree (max - min): {', '.join(wide)}")
     return ObjectCosts(
-        scene=spec.name,
+        scene=scene,
         provider=rated.provider,
-        target=spec.target,
+        target=target,
         costs=ordered,
-        reference={o.name: o.reference_cost for o in spec.objects},
+        reference=dict(reference or {}),
         warnings=warnings,
         samples=config.samples,
         spread=spread_by_name,

@@ -7,31 +7,19 @@ arm stops advancing its own command. No advance for `stuck_after_s` means stuck.
 
 from __future__ import annotations
 
-import itertools
 import math
 from typing import TYPE_CHECKING
 
 import numpy as np
 
+from impact.planning.trajectory import segment_durations
+from impact.planning.trajectory import wrap_angle as _wrap
 from impact.sim._pybullet import pb
 from impact.sim.rollout import ExecutionEnd, Rollout
 
 if TYPE_CHECKING:
     from impact.sim.recording import CameraRecorder
     from impact.sim.world import Waypoint, World
-
-
-def _wrap(angle: float) -> float:
-    return (angle + math.pi) % (2 * math.pi) - math.pi
-
-
-def segment_durations(
-    points: np.ndarray, yaws: np.ndarray, speed: float, yaw_rate: float
-) -> np.ndarray:
-    """Seconds each segment takes at the speed limits [m/s, rad/s]; (N-1,)."""
-    lengths = np.linalg.norm(np.diff(points, axis=0), axis=1)
-    turns = np.abs(np.array([_wrap(b - a) for a, b in itertools.pairwise(yaws)]))
-    return np.maximum(np.maximum(lengths / speed, turns / yaw_rate), 1e-9)
 
 
 STOP_CHECK_EVERY = 4  # steps between closest-point checks against the stop object (60 Hz)

@@ -100,7 +100,11 @@ def touch_outline(segmentation: np.ndarray, index: int) -> np.ndarray:
 
 
 def draw_frame(
-    frame: RecordedFrame, target: str, plan: PlanOverlay | None, clock: bool = True
+    frame: RecordedFrame,
+    target: str,
+    plan: PlanOverlay | None,
+    clock: bool = True,
+    outlines: bool = True,
 ) -> np.ndarray:
     """The frame's RGB with the overlays of the module docstring: (H, W, 3) uint8."""
     pil = Image.fromarray(frame.rgb)
@@ -110,7 +114,7 @@ def draw_frame(
         for push in plan.pushes_uv:
             _line(draw, push, PUSH_RGB, 4)
     image = np.array(pil)
-    if frame.segmentation is not None:
+    if outlines and frame.segmentation is not None:
         for name in frame.touching:
             rgb = TARGET_TOUCH_RGB if name == target else TOUCH_RGB
             image[touch_outline(frame.segmentation, frame.labels.index(name))] = rgb
@@ -123,7 +127,9 @@ def draw_frame(
 
 class TrialVideo:
     """A `FrameSink` that draws the overlays on each frame and encodes the MP4 at `path`
-    (written under a partial name, moved there by `close()`)."""
+    (written under a partial name, moved there by `close()`); with `clean_path`, also the
+    same frames with nothing but the clock (the blind study's video: the plan and touch
+    overlays would tell which methods plan pushes)."""
 
     def __init__(
         self,
@@ -133,11 +139,13 @@ class TrialVideo:
         world_from_camera: np.ndarray,
         target: str,
         fps: int,
+        clean_path: Path | None = None,
     ):
         self.intrinsics, self.world_from_camera = intrinsics, world_from_camera
         self.target = target
         self._plan: PlanOverlay | None = None
         self._writer = Mp4Writer(path, size, fps)
+        self._clean = Mp4Writer(clean_path, size, fps) if clean_path is not None else None
 
     def show_plan(
         self, path_xy: np.ndarray, pushes_xy: Sequence[tuple[Sequence[float], Sequence[float]]]
@@ -147,13 +155,19 @@ class TrialVideo:
 
     def add(self, frame: RecordedFrame) -> None:
         self._writer.write(draw_frame(frame, self.target, self._plan))
+        if self._clean is not None:
+            self._clean.write(draw_frame(frame, self.target, None, outlines=False))
 
     @property
     def frames(self) -> int:
         return self._writer.frames
 
     def close(self) -> Path:
+        if self._clean is not None:
+            self._clean.close()
         return self._writer.close()
 
     def discard(self) -> None:
         self._writer.discard()
+        if self._clean is not None:
+            self._clean.discard()
