@@ -67,9 +67,10 @@ def synthetic_study(root: Path, questions: int) -> Path:
                     costs=costs,
                     status="found",
                     ended=TrialEnd.REACHED,
+                    execution_duration_s=3.0,  # study build pairs only trials that moved
                 )
                 store.add(key, result, git_revision="bench", versions={})
-                path = artifact_path(run, "videos", key)
+                path = artifact_path(run, "study_videos", key)
                 path.parent.mkdir(parents=True, exist_ok=True)
                 writer = imageio_ffmpeg.write_frames(
                     str(path), (64, 48), fps=10, codec="libx264", pix_fmt_out="yuv420p"

@@ -1,5 +1,6 @@
 """Study test helpers: tiny bench runs with synthetic videos (a solid colour per method, so a
-browser test can tell which method's video it sees), a live server, the command line."""
+browser test can tell which method's video it sees; a length per trial, so a test can tell
+which trial a copy came from), a live server, the command line."""
 
 from __future__ import annotations
 
@@ -19,6 +20,7 @@ from impact.eval.methods import METHODS, CostSource
 from impact.eval.result import TrialEnd, TrialResult
 from impact.eval.store import DB_NAME, ResultStore, TrialKey
 from impact.study.app import StudySettings, create_app
+from impact.study.build import study_video_path
 from impact.study.commands import register
 from impact.study.manifest import Study, open_study
 from impact.study.server import ServerThread
@@ -31,11 +33,19 @@ COLOURS = {  # RGB of each method's synthetic video
     "rrt": (30, 30, 220),
     "cf_rrt": (230, 220, 30),
     "rrtstar": (200, 30, 200),
+    "impact_replan": (230, 120, 30),
+    "impact_descend": (30, 200, 220),
 }
 SCENES = ("pitcher_mug", "walled_cup")
 SEEDS = (0, 1)
 PAIRED = ("impact", "cf_astar", "rrt", "cf_rrt")  # 2 pairs x 2 scenes x 2 seeds: 8 questions
-FPS, FRAMES, SIZE = 10, 30, (64, 48)  # 3 s videos
+FPS, FRAMES, SIZE = 10, 30, (64, 48)  # videos of about 3 s
+
+
+def trial_frames(scene: str, method: str, seed: int) -> int:
+    """The synthetic study video's length of one trial [frames]: one per trial."""
+    index = (SCENES.index(scene) * len(COLOURS) + list(COLOURS).index(method)) * 4 + seed
+    return FRAMES + index
 
 
 def write_video(path: Path, rgb: tuple[int, int, int], frames: int = FRAMES, title: str = ""):
@@ -75,27 +85,41 @@ def bench_run(
     videos: bool = True,
     title: str = "",
     config_hash: str = "0123456789abcdef",
+    study_videos: bool = True,
+    not_executed: frozenset[tuple[str, str, int]] = frozenset(),
 ) -> Path:
-    """A bench run folder: results.sqlite rows, and a video per row unless `videos=False`."""
+    """A bench run folder: results.sqlite rows and, per row unless `videos=False`, an
+    annotated video ("videos", one frame) and a clean study video ("study_videos", unless
+    `study_videos=False`; `trial_frames` long). The trials in `not_executed` (scene,
+    method, seed) found no plan (execution_duration_s 0); the others executed."""
     folder.mkdir(parents=True, exist_ok=True)
     with ResultStore(folder / DB_NAME) as store:
         for scene in scenes:
             for method in methods:
                 for seed in seeds:
                     key = trial_key(scene, method, seed, config_hash)
+                    moved = (scene, method, seed) not in not_executed
                     result = TrialResult(
                         scene=scene,
                         method=method,
                         seed=seed,
                         costs=key.costs,
-                        status="found",
-                        ended=TrialEnd.REACHED,
-                        reach_target=True,
+                        status="found" if moved else "no_plan",
+                        ended=TrialEnd.REACHED if moved else TrialEnd.NO_PLAN,
+                        reach_target=moved,
+                        execution_duration_s=1.5 if moved else 0.0,
                     )
                     store.add(key, result, git_revision="test", versions={})
                     if videos:
                         path = artifact_path(folder, "videos", key)
-                        write_video(path, COLOURS[method], title=title or method)
+                        write_video(path, COLOURS[method], frames=1, title=title or method)
+                    if videos and study_videos:
+                        write_video(
+                            study_video_path(folder, key),
+                            COLOURS[method],
+                            frames=trial_frames(scene, method, seed),
+                            title=title or method,
+                        )
     return folder
 
 

@@ -14,15 +14,20 @@ from pathlib import Path
 import httpx
 import pytest
 from study_helpers import (
+    SCENES,
     TOKEN,
     Live,
     answer,
+    bench_run,
+    invoke,
     live_server,
     next_question,
     participant,
     start,
 )
 
+from impact.study.app import draw_assignments, questions_per_participant
+from impact.study.manifest import open_study
 from impact.study.store import ANSWER_COLUMNS
 
 
@@ -364,3 +369,60 @@ def test_fifty_concurrent_participants_lose_no_answer(live: Live):
         stored.setdefault(row.participant, []).append((row.question, row.choice))
     assert stored == sent
     assert sum(len(v) for v in stored.values()) == PARTICIPANTS * 8
+
+
+def test_a_video_removed_after_start_is_a_clean_410(
+    live: Live, study_dir: Path, capfd: pytest.CaptureFixture[str]
+):
+    video, path = next(iter(live.study.videos.items()))
+    path.unlink()
+    r = httpx.get(f"{live.url}/video/{video}")
+    assert r.status_code == 410 and r.json() == {"detail": "this video is no longer on the server"}
+    r = httpx.get(f"{live.url}/video/{video}", headers={"accept": "text/html"})
+    assert r.status_code == 410 and "no longer on the server" in r.text
+    err = capfd.readouterr().err
+    assert "Traceback" not in err and "Exception" not in err, err
+
+
+def test_both_videos_of_a_question_send_the_same_last_modified(live: Live):
+    for q in live.study.questions.values():
+        a, b = (httpx.get(f"{live.url}/video/{v}") for v in (q.video_a, q.video_b))
+        assert a.status_code == b.status_code == 200
+        assert a.headers["last-modified"] == b.headers["last-modified"]
+
+
+def test_a_browser_gets_the_413_as_a_page(live: Live):
+    client = participant(live.url)
+    r = client.post("/start", content=b"x" * 5000, headers={"accept": "text/html"})
+    assert r.status_code == 413 and r.headers["content-type"].startswith("text/html")
+    assert "request body over 4096 bytes" in r.text and "<html" in r.text.lower()
+
+
+def test_a_participant_never_gets_one_source_video_twice(tmp_path: Path):
+    # cf_astar is the counterpart of impact, impact_replan and impact_descend: its video of
+    # a seed is in three questions, so a participant gets one of them per seed.
+    methods = ("impact", "impact_replan", "impact_descend", "cf_astar", "rrt", "cf_rrt")
+    run = bench_run(tmp_path / "run", methods=methods, scenes=SCENES[:1])
+    res = invoke("build", str(run), "--out", str(tmp_path / "study"))
+    assert res.exit_code == 0, res.output
+    study = open_study(tmp_path / "study")
+    assert len(study.questions) == 8
+    assert questions_per_participant(study, 20) == 4  # 2 seeds x (cf_astar, cf_rrt)
+    assert questions_per_participant(study, 3) == 3
+    drawn_a = set()
+    for _ in range(200):
+        drawn = draw_assignments(study, "p" * 32, 20)
+        groups = [g for a in drawn for g in study.questions[a.question].groups]
+        assert len(groups) == len(set(groups)) and len(drawn) == 4
+        drawn_a.update(a.method_a for a in drawn)
+    assert drawn_a == {"impact", "impact_replan", "impact_descend", "rrt"}  # each can come
+    with live_server(tmp_path / "study", questions=20) as server:
+        client = participant(server.url)
+        start(client)
+        assert "Question 1 of 4" in client.get("/question").text
+        sources: list[str] = []
+        while (q := next_question(client)) is not None:
+            question = server.study.questions[q.question]
+            sources += [question.source_a, question.source_b]
+            assert answer(client, q.question, "left").status_code == 303
+        assert len(sources) == 8 == len(set(sources))

@@ -5,7 +5,11 @@ Routes: `GET /` (welcome), `POST /start` (draw the questions, set the participan
 client_seconds), `GET /thanks`, `GET /video/{id}` (by opaque id, looked up in the manifest;
 never a path from the request), `GET /static/{name}` (the package's CSS and JS, by name),
 `GET /admin` and `GET /admin/answers.csv` (token by `X-Study-Token`, `Authorization:
-Bearer`, or `?token=`). Bad input is a 4xx with a one-line message, and nothing is stored.
+Bearer`, or `?token=`). Bad input is a 4xx with a one-line message, and nothing is stored;
+a video file gone since the server started is a 410, not a traceback.
+
+A participant gets at most one question per source video (the manifest's groups): one
+counterpart trial can be the B side of several questions, and seeing it twice would tell.
 
 Handlers are `async` and call the answers store directly: each call is a few statements on
 one SQLite connection (well under a millisecond), cheaper than a hop to a worker thread.
@@ -17,6 +21,7 @@ import csv
 import hmac
 import io
 import math
+import os
 import re
 import secrets
 import time
@@ -126,10 +131,37 @@ def parse_answer_form(body: bytes) -> tuple[str, str, float | None]:
     return form["question"], choice, seconds
 
 
+def questions_per_participant(study: Study, n: int) -> int:
+    """N capped at what every draw reaches: the number of groups of questions linked by a
+    shared source video (a random draw without reusing a group takes at least one of each)."""
+    parent: dict[str, str] = {}
+
+    def root(g: str) -> str:
+        while parent.setdefault(g, g) != g:
+            g = parent[g] = parent[parent[g]]
+        return g
+
+    for q in study.questions.values():
+        parent[root(q.group_a)] = root(q.group_b)
+    components = {root(q.group_a) for q in study.questions.values()}
+    return min(n, len(components))
+
+
 def draw_assignments(study: Study, participant: str, n: int) -> list[Assignment]:
-    """N questions at random without repeats, each with its sides in random order."""
+    """N questions at random without repeats and without reusing a source video (a group),
+    each with its sides in random order; fewer when the groups run out."""
     rng = secrets.SystemRandom()
-    drawn = rng.sample(sorted(study.questions), min(n, len(study.questions)))
+    candidates = sorted(study.questions)
+    rng.shuffle(candidates)
+    drawn: list[str] = []
+    used: set[str] = set()
+    for qid in candidates:
+        if len(drawn) == n:
+            break
+        groups = study.questions[qid].groups
+        if used.isdisjoint(groups):
+            drawn.append(qid)
+            used.update(groups)
     out = []
     for position, qid in enumerate(drawn):
         q = study.questions[qid]
@@ -161,7 +193,7 @@ def create_app(study: Study, store: AnswerStore, token: str, settings: StudySett
     """The website of one study; `token` guards /admin."""
     app = FastAPI(docs_url=None, redoc_url=None, openapi_url=None)
     static = _static_files()
-    per_participant = min(settings.questions, len(study.questions))
+    per_participant = questions_per_participant(study, settings.questions)
     expected_token = token.encode("utf-8")
 
     def participant_of(request: Request) -> str | None:
@@ -247,8 +279,16 @@ def create_app(study: Study, store: AnswerStore, token: str, settings: StudySett
         path = study.videos.get(video_id)
         if path is None:
             raise HTTPException(404, "unknown video")
+        try:
+            stat = os.stat(path)
+        except OSError:
+            raise HTTPException(410, "this video is no longer on the server") from None
+        # Last-Modified and ETag come from the mtime (the same for every copy) and the size.
         return FileResponse(
-            path, media_type="video/mp4", headers={"cache-control": "private, max-age=86400"}
+            path,
+            media_type="video/mp4",
+            stat_result=stat,
+            headers={"cache-control": "private, max-age=86400"},
         )
 
     @app.get("/static/{name}")

@@ -1,20 +1,30 @@
 """`impact study build`: pair trial videos into questions and copy them under opaque names.
 
 For each scene and seed, each method with provider costs (`COLLISION_FREE_COUNTERPART`'s
-keys) is paired with its collision-free counterpart, the paper's pairs (Sec. V-E). The
-videos are the bench runs' (`impact bench --videos`, `artifact_path(run, "videos", key)`).
-Each question gets its own two copies, named `videos/<secrets.token_hex(16)>.mp4`, so a
-counterpart shared by several questions is not recognisable by its name. Copies are remuxed
-by imageio-ffmpeg's ffmpeg without any metadata (a title naming the method would reach the
-browser) and with the index first, so a browser starts playing before the whole file loads.
+keys) is paired with its collision-free counterpart, the paper's pairs (Sec. V-E). Only
+trials that executed are paired (`execution_duration_s > 0`: a plan was found and the arm
+moved), on both sides; pairs where a side did not are counted and left out. The videos are
+the bench runs' clean study videos (`impact bench --videos`,
+`artifact_path(run, "study_videos", key)`: only the clock, no planned path or touch
+outlines, which would mark the provider-cost side); a run that has only the annotated
+"videos" is refused. Each question gets its own two copies, named
+`videos/<secrets.token_hex(16)>.mp4`, so a counterpart shared by several questions is not
+recognisable by its name; the manifest gives each distinct source video a random group id,
+so the website never shows one participant the same trial twice. Copies are remuxed by
+imageio-ffmpeg's ffmpeg without any metadata (a title naming the method would reach the
+browser) and with the index first, so a browser starts playing before the whole file loads;
+the two copies of a question are made in random order and every copy gets the same mtime
+(the manifest's creation time), so neither Last-Modified nor ETag tells the sides apart.
 """
 
 from __future__ import annotations
 
+import os
 import secrets
 import subprocess
 from collections.abc import Sequence
 from dataclasses import dataclass, field
+from datetime import datetime
 from pathlib import Path
 
 from impact.errors import InputError
@@ -41,6 +51,7 @@ class TrialVideo:
     run: Path
     key: TrialKey
     video: Path
+    executed: bool = True  # the stored result's execution_duration_s > 0 (the arm moved)
 
 
 @dataclass(frozen=True)
@@ -51,28 +62,60 @@ class BuildResult:
     questions: int
     per_pair: dict[tuple[str, str], int]  # (method A, method B) -> questions
     unpaired: list[TrialVideo] = field(default_factory=list)  # no counterpart video
+    not_executed: int = 0  # pairs left out: a side's trial did not execute
+
+
+STUDY_VIDEOS = "study_videos"  # the artifact kind of the clean videos (only the clock)
+
+
+def study_video_path(run: Path, key: TrialKey) -> Path:
+    """The clean study video of one trial: `artifact_path(run, "study_videos", key)`."""
+    return artifact_path(run, STUDY_VIDEOS, key)
+
+
+def _has_file(path: Path) -> bool:
+    return path.is_file() and path.stat().st_size > 0
 
 
 def trial_videos(runs: Sequence[Path]) -> list[TrialVideo]:
-    """Every stored trial of the run folders whose video file exists, in key order."""
+    """Every stored trial of the run folders whose study video exists, in key order.
+
+    InputError for a run folder given twice, and for a run with annotated videos but no
+    study videos (made by an `impact bench --videos` older than the study videos)."""
     out: list[TrialVideo] = []
+    seen: set[Path] = set()
     for run in runs:
         run = Path(run)
         if not run.is_dir():
             raise InputError(f"{run}: no such bench run folder")
+        if run.resolve() in seen:
+            raise InputError(f"the run folder {run} is given twice")
+        seen.add(run.resolve())
         with ResultStore(run / DB_NAME, readonly=True) as store:
             trials = store.trials()
+        found: list[TrialVideo] = []
+        annotated = 0
         for t in trials:
-            video = artifact_path(run, "videos", t.key)
-            if video.is_file() and video.stat().st_size > 0:
-                out.append(TrialVideo(run, t.key, video))
+            video = study_video_path(run, t.key)
+            if _has_file(video):
+                executed = t.result.execution_duration_s > 0
+                found.append(TrialVideo(run, t.key, video, executed))
+            elif _has_file(artifact_path(run, "videos", t.key)):
+                annotated += 1
+        if annotated and not found:
+            raise InputError(
+                f"{run}: {annotated} annotated video(s) but no {STUDY_VIDEOS} (clean videos "
+                "for the study); rerun `impact bench --videos` with this version of impact"
+            )
+        out.extend(found)
     return out
 
 
 def pair_videos(
     videos: Sequence[TrialVideo],
-) -> tuple[list[tuple[TrialVideo, TrialVideo]], list[TrialVideo]]:
-    """(provider-cost video, counterpart video) pairs, and provider-cost videos left unpaired.
+) -> tuple[list[tuple[TrialVideo, TrialVideo]], list[TrialVideo], int]:
+    """(provider-cost video, counterpart video) pairs, provider-cost videos left unpaired,
+    and how many pairs were left out because a side's trial did not execute.
 
     The counterpart is the collision-free method's video of the same scene and seed, from
     the same run folder when it has one. Two videos for one (scene, method, seed, costs)
@@ -83,6 +126,7 @@ def pair_videos(
         by_trial.setdefault((v.key.scene, v.key.method, v.key.seed, v.key.costs), []).append(v)
     pairs: list[tuple[TrialVideo, TrialVideo]] = []
     unpaired: list[TrialVideo] = []
+    not_executed = 0
     for (scene, method, seed, costs), found in sorted(by_trial.items()):
         counterpart = COLLISION_FREE_COUNTERPART.get(method)
         if counterpart is None:
@@ -94,8 +138,11 @@ def pair_videos(
             unpaired.append(a)
             continue
         (b,) = _one(same_run or candidates, counterpart, scene, seed)
-        pairs.append((a, b))
-    return pairs, unpaired
+        if a.executed and b.executed:
+            pairs.append((a, b))
+        else:
+            not_executed += 1
+    return pairs, unpaired, not_executed
 
 
 def _one(found: list[TrialVideo], what: str, scene: str, seed: int) -> list[TrialVideo]:
@@ -126,10 +173,12 @@ def build_study(runs: Sequence[Path], out: Path) -> BuildResult:
     if not runs:
         raise InputError("give at least one bench run folder")
     videos = trial_videos(runs)
-    pairs, unpaired = pair_videos(videos)
+    pairs, unpaired, not_executed = pair_videos(videos)
     if not pairs:
         names = ", ".join(str(r) for r in runs)
         found = f"{len(videos)} trial video(s), none in a pair" if videos else "no trial videos"
+        if not_executed:
+            found += f" of trials that both executed ({not_executed} pair(s) did not)"
         raise InputError(
             f"{names}: {found}; run `impact bench --videos` with a method and its "
             "collision-free counterpart (e.g. impact and cf_astar)"
@@ -138,11 +187,14 @@ def build_study(runs: Sequence[Path], out: Path) -> BuildResult:
     out = check_study_out(out)
     (out / VIDEOS_DIR).mkdir(exist_ok=True)
     written: list[Path] = []
+    created_at = utc_now()
+    mtime = datetime.fromisoformat(created_at).timestamp()
+    groups: dict[Path, str] = {}  # source video -> its random group id
     try:
-        questions = [_question(a, b, out, written) for a, b in pairs]
+        questions = [_question(a, b, out, written, groups, mtime) for a, b in pairs]
         manifest = Manifest(
             format=FORMAT,
-            created_at=utc_now(),
+            created_at=created_at,
             runs=[str(Path(r).resolve()) for r in runs],
             questions=questions,
         )
@@ -158,16 +210,28 @@ def build_study(runs: Sequence[Path], out: Path) -> BuildResult:
     per_pair: dict[tuple[str, str], int] = {}
     for q in questions:
         per_pair[q.method_a, q.method_b] = per_pair.get((q.method_a, q.method_b), 0) + 1
-    return BuildResult(path, len(questions), per_pair, unpaired)
+    return BuildResult(path, len(questions), per_pair, unpaired, not_executed)
 
 
-def _question(a: TrialVideo, b: TrialVideo, out: Path, written: list[Path]) -> Question:
-    files = []
+def _question(
+    a: TrialVideo,
+    b: TrialVideo,
+    out: Path,
+    written: list[Path],
+    groups: dict[Path, str],
+    mtime: float,
+) -> Question:
+    files = {id(v): f"{VIDEOS_DIR}/{secrets.token_hex(16)}.mp4" for v in (a, b)}
+    order = [a, b]
+    if secrets.randbelow(2):
+        order.reverse()  # copy in random order: nothing on disk says which was first
+    for v in order:
+        file = out / files[id(v)]
+        written.append(file)
+        remux_without_metadata(v.video, file)
+        os.utime(file, (mtime, mtime))
     for v in (a, b):
-        file = f"{VIDEOS_DIR}/{secrets.token_hex(16)}.mp4"
-        written.append(out / file)
-        remux_without_metadata(v.video, out / file)
-        files.append(file)
+        groups.setdefault(v.video.resolve(), secrets.token_hex(8))
     return Question(
         id=secrets.token_hex(8),
         scene=a.key.scene,
@@ -175,8 +239,10 @@ def _question(a: TrialVideo, b: TrialVideo, out: Path, written: list[Path]) -> Q
         costs=a.key.costs,
         method_a=a.key.method,
         method_b=b.key.method,
-        file_a=files[0],
-        file_b=files[1],
+        file_a=files[id(a)],
+        file_b=files[id(b)],
+        group_a=groups[a.video.resolve()],
+        group_b=groups[b.video.resolve()],
         source_a=str(a.video.resolve()),
         source_b=str(b.video.resolve()),
     )

@@ -38,6 +38,12 @@ def build(
             f"study: {len(result.unpaired)} video(s) without a counterpart video left out",
             err=True,
         )
+    if result.not_executed:
+        typer.echo(
+            f"study: {result.not_executed} pair(s) left out: a side's trial did not execute "
+            "(no plan, the arm never moved)",
+            err=True,
+        )
 
 
 def admin_token() -> tuple[str, bool]:
@@ -61,7 +67,7 @@ def serve(
     ] = 20,
 ) -> None:
     """Serve the study website; answers go to STUDY_DIR/answers.sqlite. Ctrl-C stops it."""
-    from impact.study.app import StudySettings, create_app
+    from impact.study.app import StudySettings, create_app, questions_per_participant
     from impact.study.manifest import open_study
     from impact.study.server import bind, serve_forever
     from impact.study.store import AnswerStore
@@ -75,7 +81,7 @@ def serve(
         app = create_app(study, store, token, StudySettings(questions=questions))
         bound_host, bound_port = sock.getsockname()[:2]
         url = f"http://{bound_host}:{bound_port}"
-        per_participant = min(questions, len(study.questions))
+        per_participant = questions_per_participant(study, questions)
         typer.echo(
             f"study: {len(study.questions)} question(s), {per_participant} per participant, "
             f"at {url}/",

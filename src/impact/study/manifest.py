@@ -1,9 +1,11 @@
 """The study manifest: which question shows which two videos. Server-side only, never served.
 
 `STUDY_DIR/manifest.json` lists the questions; each names its scene, seed, the two methods
-(A: the method with provider costs, B: its collision-free counterpart) and their video files
-`videos/<32 hex digits>.mp4`. A video's id (its file name's stem) is the only thing a
-participant's browser ever sees of it.
+(A: the method with provider costs, B: its collision-free counterpart), their video files
+`videos/<32 hex digits>.mp4`, and each side's group: a random id per distinct source video
+(one counterpart trial can be the B side of several questions), so the website gives a
+participant at most one question per source video. A video's id (its file name's stem) is
+the only thing a participant's browser ever sees of it.
 """
 
 from __future__ import annotations
@@ -20,9 +22,10 @@ from impact.errors import InputError
 MANIFEST_NAME = "manifest.json"
 ANSWERS_NAME = "answers.sqlite"
 VIDEOS_DIR = "videos"
-FORMAT = 1
+FORMAT = 2  # 2: questions carry group_a and group_b
 VIDEO_ID = re.compile(r"[0-9a-f]{32}")  # secrets.token_hex(16)
 QUESTION_ID = re.compile(r"[0-9a-f]{16}")  # secrets.token_hex(8)
+GROUP_ID = re.compile(r"[0-9a-f]{16}")  # secrets.token_hex(8), one per source video
 VIDEO_FILE = re.compile(rf"{VIDEOS_DIR}/(?P<id>[0-9a-f]{{32}})\.mp4")
 
 
@@ -39,6 +42,8 @@ class Question(BaseModel):
     method_b: str  # its collision-free counterpart (right of the bar)
     file_a: str  # videos/<id>.mp4, relative to the study folder
     file_b: str
+    group_a: str = Field(pattern=GROUP_ID.pattern)  # the source video's group (opaque)
+    group_b: str = Field(pattern=GROUP_ID.pattern)
     source_a: str  # the bench run's video it was copied from (provenance)
     source_b: str
 
@@ -48,6 +53,10 @@ class Question(BaseModel):
         if not VIDEO_FILE.fullmatch(value):
             raise ValueError(f"expected {VIDEOS_DIR}/<32 hex digits>.mp4, got {value!r}")
         return value
+
+    @property
+    def groups(self) -> tuple[str, str]:
+        return self.group_a, self.group_b
 
     @property
     def video_a(self) -> str:

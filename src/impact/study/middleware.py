@@ -3,7 +3,9 @@ response carries (the same-origin Content-Security-Policy: no CDN, no other host
 
 from __future__ import annotations
 
-from starlette.responses import JSONResponse
+from starlette.responses import HTMLResponse, JSONResponse
+
+from impact.study import pages
 
 SECURITY_HEADERS = [
     (
@@ -18,7 +20,8 @@ SECURITY_HEADERS = [
 
 class BodyLimit:
     """ASGI middleware: read each request body whole, at most `limit` bytes, before the app
-    sees the request; a larger one gets 413 and never reaches a handler."""
+    sees the request; a larger one gets 413 (an HTML page when the client accepts
+    text/html, JSON otherwise) and never reaches a handler."""
 
     def __init__(self, app, limit: int):
         self.app = app
@@ -62,7 +65,11 @@ class BodyLimit:
             if too_large
             else (400, "Content-Length is not a number")
         )
-        response = JSONResponse({"detail": message}, status_code=status)
+        accept = dict(scope["headers"]).get(b"accept", b"")
+        if b"text/html" in accept:  # a browser gets a page, as for the app's other errors
+            response = HTMLResponse(pages.error_page(status, message), status_code=status)
+        else:
+            response = JSONResponse({"detail": message}, status_code=status)
         response.headers["connection"] = "close"
         await response(scope, _no_body, send)
 
