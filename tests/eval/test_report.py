@@ -197,9 +197,8 @@ def test_by_scene_success_matrix(hand_db: Path):
 def test_report_rebuilds_identical_files_from_the_database(hand_db: Path):
     first = write_report(hand_db)
     names = sorted(p.name for p in first.files)
-    assert names == sorted(
-        ["table.md", "table.csv", "ablation.md", "ablation.csv", "by_scene.csv", "success.png"]
-    )
+    files = ["table.md", "table.csv", "ablation.md", "ablation.csv", "by_scene.csv"]
+    assert names == sorted([*files, "paired.csv", "success.png"])
     before = {n: (hand_db / n).read_bytes() for n in names}
     for n in names:
         (hand_db / n).unlink()

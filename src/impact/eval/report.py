@@ -11,7 +11,12 @@ with 95% Wilson intervals). Statistics (docs/architecture.md, "Benchmark runs"):
 - path cost, contact duration and unsafe displacement are means over the trials that ran
   to their end (`TrialResult.measured`: not errors, not stopped at the wall-clock limit);
   unsafe displacement per trial is the largest of its unsafe objects';
-- the success interval is Wilson's score interval at 95 % (z = 1.959964).
+- the success interval is Wilson's score interval at 95 % (z = 1.959964), which treats the
+  trials as independent; beside it, a 95 % interval clustered by scene (`eval/intervals.py`:
+  a seeded percentile bootstrap over scenes), since a scene's seeds are strongly correlated;
+- when `impact` has rows, `table.md` has a "Paired comparison" section and `paired.csv` one
+  row per other method: over the (scene, seed) trials both have, the mean per-scene
+  difference in success, its scene-clustered interval, and the scenes won / lost / tied.
 
 When trials have figures (`bench --figures`), `table.md` ends with a "Failed trials"
 section: every reported trial that did not succeed and has a figure, linked relative to
@@ -32,6 +37,14 @@ from pathlib import Path
 
 from impact.errors import PATH_CHARS, InputError, literal
 from impact.eval.artifacts import artifact_path
+from impact.eval.intervals import (
+    BOOTSTRAP_RESAMPLES,
+    BOOTSTRAP_SEED,
+    ClusteredInterval,
+    PairedComparison,
+    clustered_rate_interval,
+    paired_comparison,
+)
 from impact.eval.methods import GROUPS, METHODS, CostSource
 from impact.eval.result import WALL_CLOCK_LIMIT, TrialEnd, TrialResult
 from impact.eval.store import DB_NAME, ResultStore, StoredTrial
@@ -47,6 +60,22 @@ TABLE_COLUMNS = (
     "success_rate",
     "success_ci_low",
     "success_ci_high",
+    "scenes",
+    "success_cluster_lo",
+    "success_cluster_hi",
+)
+PAIRED_REFERENCE = "impact"
+PAIRED_COLUMNS = (
+    "reference",
+    "method",
+    "paired_trials",
+    "scenes",
+    "success_difference",
+    "difference_cluster_lo",
+    "difference_cluster_hi",
+    "scenes_won",
+    "scenes_lost",
+    "scenes_tied",
 )
 ABLATION_PAIRS = (  # (planner as the paper names it, provider-cost method, same-cost method)
     ("RRT", "rrt", "rrt_samecost"),
@@ -71,7 +100,14 @@ CATEGORIES = {
     CostSource.PROVIDER: "Object costs",
     CostSource.ZERO: "Same cost for all",
 }
-REPORT_FILES = ("table.md", "table.csv", "ablation.md", "ablation.csv", "by_scene.csv")
+REPORT_FILES = (
+    "table.md",
+    "table.csv",
+    "ablation.md",
+    "ablation.csv",
+    "by_scene.csv",
+    "paired.csv",
+)
 FIGURE_FILE = "success.png"
 
 
@@ -103,6 +139,11 @@ class MethodRow:
     success_rate: float
     success_ci_low: float
     success_ci_high: float
+    success_clustered: ClusteredInterval  # 95 %, bootstrap over scenes (eval/intervals.py)
+
+    @property
+    def scenes(self) -> int:
+        return self.success_clustered.scenes
 
     @property
     def category(self) -> str:
@@ -124,6 +165,9 @@ def method_row(method: str, results: Sequence[TrialResult]) -> MethodRow:
     ran = [r for r in results if r.measured]
     successes = sum(r.success for r in results)
     low, high = wilson_interval(successes, n)
+    by_scene: dict[str, list[bool]] = {}
+    for r in results:
+        by_scene.setdefault(r.scene, []).append(r.success)
     return MethodRow(
         method=method,
         trials=n,
@@ -136,6 +180,7 @@ def method_row(method: str, results: Sequence[TrialResult]) -> MethodRow:
         success_rate=successes / n if n else math.nan,
         success_ci_low=low,
         success_ci_high=high,
+        success_clustered=clustered_rate_interval(by_scene),
     )
 
 
@@ -232,6 +277,9 @@ def table_csv(rows: Sequence[MethodRow]) -> str:
                 _num(r.success_rate),
                 _num(r.success_ci_low),
                 _num(r.success_ci_high),
+                r.scenes,
+                _num(r.success_clustered.low),
+                _num(r.success_clustered.high),
             ]
             for r in rows
         ),
@@ -242,6 +290,92 @@ def _success_cell(r: MethodRow) -> str:
     if r.trials == 0:
         return "–"
     return f"{_pct(r.success_rate)} [{100 * r.success_ci_low:.1f}, {100 * r.success_ci_high:.1f}]"
+
+
+def _clustered_cell(r: MethodRow) -> str:
+    return "–" if r.trials == 0 else r.success_clustered.describe(scale=100)
+
+
+def paired_comparisons(
+    trials: Sequence[StoredTrial], reference: str = PAIRED_REFERENCE
+) -> list[PairedComparison]:
+    """`reference` against every other method present, in the paper's order; [] without it."""
+    outcomes: dict[str, dict[tuple[str, int], bool]] = {}
+    for t in trials:
+        outcomes.setdefault(t.key.method, {})[t.key.scene, t.key.seed] = t.result.success
+    if reference not in outcomes:
+        return []
+    return [
+        paired_comparison(reference, m, outcomes[reference], outcomes[m])
+        for m in method_order(outcomes)
+        if m != reference
+    ]
+
+
+def _signed_pp(x: float) -> str:
+    return "–" if math.isnan(x) else f"{100 * x:+.1f}"
+
+
+def paired_md(comparisons: Sequence[PairedComparison]) -> list[str]:
+    """The "Paired comparison" section of table.md; none without comparisons."""
+    if not comparisons:
+        return []
+    reference = comparisons[0].reference
+    lines = [
+        "",
+        f"## Paired comparison: `{reference}` vs. each other method",
+        "",
+        f"Over the (scene, seed) trials both methods have: the difference in success rate "
+        f"(`{reference}` minus the other, in percentage points), the mean of the per-scene "
+        "differences weighted by each scene's paired trials; its 95% interval clustered by "
+        f"scene ({_bootstrap_words()}); and the scenes where `{reference}` succeeded in more "
+        "(won), fewer (lost) or as many (tied) of the paired trials.",
+        "",
+        "| Method | Id | Paired trials | Scenes | Difference (pp) | 95% CI, by scene "
+        "| Won | Lost | Tied |",
+        "| --- | --- | ---: | ---: | ---: | ---: | ---: | ---: | ---: |",
+    ]
+    for c in comparisons:
+        cells = [
+            PLANNER_NAMES.get(c.method, c.method),
+            f"`{c.method}`",
+            str(c.trials),
+            str(c.scenes),
+            _signed_pp(c.interval.estimate),
+            c.interval.describe(scale=100) if c.trials else "n/a: no shared trials",
+            str(c.won),
+            str(c.lost),
+            str(c.tied),
+        ]
+        lines.append("| " + " | ".join(cells) + " |")
+    return lines
+
+
+def paired_csv(comparisons: Sequence[PairedComparison]) -> str:
+    """paired.csv: differences of success rates in -1..1 (reference minus method)."""
+    return _csv(
+        PAIRED_COLUMNS,
+        (
+            [
+                c.reference,
+                c.method,
+                c.trials,
+                c.scenes,
+                *map(_num, (c.interval.estimate, c.interval.low, c.interval.high)),
+                c.won,
+                c.lost,
+                c.tied,
+            ]
+            for c in comparisons
+        ),
+    )
+
+
+def _bootstrap_words() -> str:
+    return (
+        f"percentile bootstrap over scenes, {BOOTSTRAP_RESAMPLES:,} resamples, "
+        f"seed {BOOTSTRAP_SEED}; n/a with one scene"
+    )
 
 
 def _provenance_lines(trials: Sequence[StoredTrial], costs: str) -> list[str]:
@@ -314,9 +448,11 @@ def table_md(
     trials: Sequence[StoredTrial],
     costs: str,
     figures: Sequence[tuple[StoredTrial, str]] = (),
+    comparisons: Sequence[PairedComparison] = (),
 ) -> str:
     """Table I as Markdown: rates in %, contact in s, unsafe displacement in cm; then the
-    failed trials' figures (`failed_figures`), when there are any."""
+    paired comparison (`paired_comparisons`) and the failed trials' figures
+    (`failed_figures`), when there are any."""
     lines = [
         "# Benchmark results",
         "",
@@ -326,11 +462,15 @@ def table_md(
         "duration in seconds. Path cost sums the scenes' *reference* costs of touched objects "
         "for every method. Path cost, contact duration and unsafe displacement are means over "
         "the trials that ran; error trials are counted in Trials and as failures in the rates. "
-        "Success: 95% Wilson interval in brackets.",
+        "Success: in brackets the 95% Wilson interval, which treats every trial as "
+        "independent; beside it the 95% interval clustered by scene, which treats the scene as "
+        f"the unit, since a scene's seeds only jitter poses ({_bootstrap_words()}); it rests "
+        "on the number of scenes in the Scenes column. Quote the clustered one.",
         "",
         "| Category | Method | Id | Trials | Errors | Reach target | Path cost "
-        "| Contact duration (s) | Unsafe displacement (cm) | Success rate [95% CI] |",
-        "| --- | --- | --- | ---: | ---: | ---: | ---: | ---: | ---: | ---: |",
+        "| Contact duration (s) | Unsafe displacement (cm) | Success rate [95% Wilson] "
+        "| Scenes | 95% CI, by scene |",
+        "| --- | --- | --- | ---: | ---: | ---: | ---: | ---: | ---: | ---: | ---: | ---: |",
     ]
     for r in rows:
         cells = [
@@ -344,8 +484,11 @@ def table_md(
             _fixed(r.contact_duration),
             _fixed(100 * r.unsafe_displacement),
             _success_cell(r),
+            str(r.scenes),
+            _clustered_cell(r),
         ]
         lines.append("| " + " | ".join(cells) + " |")
+    lines += paired_md(comparisons)
     lines += failed_trials_md(figures)
     return "\n".join(lines) + "\n"
 
@@ -463,12 +606,15 @@ def write_report(out: Path, costs: str | None = None) -> Report:
         path.write_text(text, encoding="utf-8")
         written.append(path)
 
-    write("table.md", table_md(rows, trials, chosen, failed_figures(out, trials)))
+    comparisons = paired_comparisons(trials)
+    write("table.md", table_md(rows, trials, chosen, failed_figures(out, trials), comparisons))
     write("table.csv", table_csv(rows))
     write("by_scene.csv", by_scene_csv(trials))
     table2 = ablation(rows)
-    for name in ("ablation.md", "ablation.csv"):
+    for name in ("ablation.md", "ablation.csv", "paired.csv"):
         (out / name).unlink(missing_ok=True)  # a stale one from an earlier report
+    if comparisons:
+        write("paired.csv", paired_csv(comparisons))
     if table2:
         write("ablation.md", ablation_md(table2))
         write("ablation.csv", ablation_csv(table2))
