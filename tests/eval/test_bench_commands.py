@@ -11,10 +11,12 @@ from pathlib import Path
 
 import pytest
 import typer
+from rich.console import Console
 from typer.testing import CliRunner
 
-from impact.eval.bench_commands import register
-from impact.eval.result import TrialEnd, TrialResult
+from impact.eval.bench import PlannedTrial
+from impact.eval.bench_commands import LogObserver, RichObserver, register
+from impact.eval.result import TrialEnd, TrialRequest, TrialResult
 from impact.eval.store import DB_NAME, ResultStore, TrialKey
 
 BENCH = ["bench", "--scenes", "pitcher_mug", "--methods", "cf_astar", "--trials", "1"]
@@ -177,3 +179,82 @@ def test_report_only_reads_the_database(tmp_path: Path):
     assert path.read_bytes() == before
     columns = {r[1] for r in sqlite3.connect(path).execute("PRAGMA table_info(trials)")}
     assert "warnings" not in columns
+
+
+# ---- progress: trials per second beside the ETA (issue 15, part 3)
+
+
+class FakeClock:
+    """A monotonic clock the test moves by hand, in seconds."""
+
+    def __init__(self) -> None:
+        self.now = 100.0
+
+    def __call__(self) -> float:
+        return self.now
+
+
+def planned_and_results(n: int) -> tuple[list[PlannedTrial], list[TrialResult]]:
+    planned, results = [], []
+    for seed in range(n):
+        key = TrialKey("pitcher_mug", "cf_astar", seed, "", "h")
+        planned.append(
+            PlannedTrial(key, TrialRequest(scene="pitcher_mug", method="cf_astar", seed=seed))
+        )
+        results.append(
+            TrialResult(
+                scene="pitcher_mug",
+                method="cf_astar",
+                seed=seed,
+                status="found",
+                ended=TrialEnd.REACHED,
+                success=True,
+            )
+        )
+    return planned, results
+
+
+def test_the_log_line_shows_trials_per_second_over_this_run_only():
+    planned, results = planned_and_results(10)
+    console = Console(record=True, width=200)
+    clock = FakeClock()
+    log = LogObserver(console, clock=clock)
+    log.started(planned, results[:4])  # 4 stored trials do not count towards the rate
+    for k in range(4, 9):
+        clock.now += 4.0  # 5 trials in 20 s: 0.25 trials/s, 1 left: ETA 4 s
+        log.finished(planned[k].key, results[k])
+    assert "bench: 9/10 done" not in console.export_text(
+        clear=False
+    )  # under LOG_EVERY_S: no line yet
+    clock.now += 40.0  # the 6th in 60 s: 0.10 trials/s, and the last, so a line
+    log.finished(planned[9].key, results[9])
+    lines = console.export_text(clear=False).splitlines()
+    assert lines[0] == "bench: 10 trials, 4 already stored, 6 to run"
+    assert lines[-1].startswith("bench: 10/10 done, 0.10 trials/s; cf_astar: 100.0% success")
+    assert "ETA" not in lines[-1]  # nothing left
+
+
+def test_the_log_line_puts_the_rate_before_the_eta():
+    planned, results = planned_and_results(4)
+    console = Console(record=True, width=200)
+    clock = FakeClock()
+    log = LogObserver(console, clock=clock)
+    log.started(planned, [])
+    clock.now += 31.0  # past LOG_EVERY_S: a progress line after the first trial
+    log.finished(planned[0].key, results[0])
+    line = console.export_text(clear=False).splitlines()[-1]
+    assert line.startswith("bench: 1/4 done, 0.03 trials/s, ETA 93 s; cf_astar:")
+
+
+def test_the_rich_bar_shows_trials_per_second():
+    planned, results = planned_and_results(3)
+    console = Console(record=True, width=200, force_terminal=True)
+    clock = FakeClock()
+    bar = RichObserver(console, clock=clock)
+    bar.started(planned, results[:1])
+    clock.now += 5.0
+    bar.finished(planned[1].key, results[1])
+    clock.now += 3.0  # 2 trials this run in 8 s
+    bar.finished(planned[2].key, results[2])
+    bar.stopped()
+    assert "0.25 trials/s" in console.export_text(clear=False)

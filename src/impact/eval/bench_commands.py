@@ -1,8 +1,8 @@
 """The `impact bench` and `impact report` commands; `register(app)` adds them.
 
-Progress goes to standard error: a rich bar (done/total, ETA, success rate per method) on a
-terminal, plain lines at most every 30 s with --quiet or when standard error is not a
-terminal (CI logs). Standard output gets one summary line per command.
+Progress goes to standard error: a rich bar (done/total, trials per second, ETA, success rate
+per method) on a terminal, plain lines at most every 30 s with --quiet or when standard error
+is not a terminal (CI logs). Standard output gets one summary line per command.
 """
 
 from __future__ import annotations
@@ -18,11 +18,13 @@ from rich.progress import (
     BarColumn,
     MofNCompleteColumn,
     Progress,
+    ProgressColumn,
     TextColumn,
     TimeElapsedColumn,
     TimeRemainingColumn,
 )
 from rich.table import Table
+from rich.text import Text
 
 from impact.errors import one_line_errors
 from impact.eval.deadline import DEFAULT_TRIAL_TIME_LIMIT_S
@@ -75,10 +77,50 @@ class _Tally:
         return method_order(self.planned)
 
 
+class _Throughput:
+    """Trials per second over the trials this invocation ran (stored ones are not counted).
+
+    `clock` returns seconds (default `time.monotonic`); tests pass a fake one.
+    """
+
+    def __init__(self, clock: Callable[[], float] = time.monotonic):
+        self._clock = clock
+        self._t0: float | None = None
+        self.ran = 0
+
+    def start(self) -> None:
+        self._t0 = self._clock()
+
+    def add(self) -> None:
+        self.ran += 1
+
+    def per_s(self, now: float | None = None) -> float | None:
+        """Trials per second since `start`; None before the first trial finishes."""
+        if self._t0 is None or not self.ran:
+            return None
+        elapsed = (self._clock() if now is None else now) - self._t0
+        return self.ran / elapsed if elapsed > 0 else None
+
+    def text(self, now: float | None = None) -> str:
+        rate = self.per_s(now)
+        return "– trials/s" if rate is None else f"{rate:.2f} trials/s"
+
+
+class _ThroughputColumn(ProgressColumn):
+    """The bar's trials-per-second field, recomputed at every refresh."""
+
+    def __init__(self, throughput: _Throughput):
+        self._throughput = throughput
+        super().__init__()
+
+    def render(self, task) -> Text:
+        return Text(self._throughput.text(), style="progress.data.speed")
+
+
 class _RateProgress(Progress):
     """A progress bar with the running success rate of every method under it."""
 
-    def __init__(self, tally: _Tally, console: Console):
+    def __init__(self, tally: _Tally, throughput: _Throughput, console: Console):
         self._tally = tally  # get_renderables runs inside Progress.__init__
         super().__init__(
             TextColumn("[bold]bench[/bold]"),
@@ -86,6 +128,7 @@ class _RateProgress(Progress):
             MofNCompleteColumn(),
             TextColumn("trials"),
             TimeElapsedColumn(),
+            _ThroughputColumn(throughput),
             TextColumn("ETA"),
             TimeRemainingColumn(),
             console=console,
@@ -102,20 +145,23 @@ class _RateProgress(Progress):
 class RichObserver:
     """A live bar on a terminal."""
 
-    def __init__(self, console: Console):
+    def __init__(self, console: Console, clock: Callable[[], float] = time.monotonic):
         self._tally = _Tally()
-        self._progress = _RateProgress(self._tally, console)
+        self._throughput = _Throughput(clock)
+        self._progress = _RateProgress(self._tally, self._throughput, console)
         self._task = None
 
     def started(self, planned: Sequence[PlannedTrial], stored: Sequence[TrialResult]) -> None:
         self._tally.plan(planned)
         for r in stored:
             self._tally.add(r)
+        self._throughput.start()
         self._progress.start()
         self._task = self._progress.add_task("bench", total=len(planned), completed=len(stored))
 
     def finished(self, key: TrialKey, result: TrialResult) -> None:
         self._tally.add(result)
+        self._throughput.add()
         if (line := _trouble(key, result)) is not None:
             self._progress.console.print(line, markup=False)
         self._progress.advance(self._task)
@@ -125,14 +171,18 @@ class RichObserver:
 
 
 class LogObserver:
-    """Plain lines: a start line, errors as they happen, progress every LOG_EVERY_S."""
+    """Plain lines: a start line, errors as they happen, progress every LOG_EVERY_S.
 
-    def __init__(self, console: Console):
+    `clock` returns seconds (default `time.monotonic`); tests pass a fake one.
+    """
+
+    def __init__(self, console: Console, clock: Callable[[], float] = time.monotonic):
         self._console = console
+        self._clock = clock
         self._tally = _Tally()
+        self._throughput = _Throughput(clock)
         self._total = self._done = 0
-        self._t0 = self._last = 0.0
-        self._resumed = 0
+        self._last = 0.0
 
     def _print(self, text: str) -> None:
         self._console.print(text, markup=False, highlight=False, soft_wrap=True)
@@ -142,8 +192,8 @@ class LogObserver:
         for r in stored:
             self._tally.add(r)
         self._total, self._done = len(planned), len(stored)
-        self._resumed = len(stored)
-        self._t0 = self._last = time.monotonic()
+        self._throughput.start()
+        self._last = self._clock()
         self._print(
             f"bench: {self._total} trials, {self._done} already stored, "
             f"{self._total - self._done} to run"
@@ -152,9 +202,10 @@ class LogObserver:
     def finished(self, key: TrialKey, result: TrialResult) -> None:
         self._tally.add(result)
         self._done += 1
+        self._throughput.add()
         if (line := _trouble(key, result)) is not None:
             self._print(f"bench: {line}")
-        now = time.monotonic()
+        now = self._clock()
         if now - self._last >= LOG_EVERY_S or self._done == self._total:
             self._last = now
             self._progress_line(now)
@@ -163,11 +214,11 @@ class LogObserver:
         pass
 
     def _progress_line(self, now: float) -> None:
-        ran = self._done - self._resumed
-        left = self._total - self._done
-        eta = f", ETA {(now - self._t0) / ran * left:.0f} s" if ran and left else ""
+        per_s, left = self._throughput.per_s(now), self._total - self._done
+        eta = f", ETA {left / per_s:.0f} s" if per_s and left else ""
         rates = "; ".join(self._tally.line(m) for m in self._tally.methods())
-        self._print(f"bench: {self._done}/{self._total} done{eta}; {rates}")
+        speed = self._throughput.text(now)
+        self._print(f"bench: {self._done}/{self._total} done, {speed}{eta}; {rates}")
 
 
 def _trouble(key: TrialKey, result: TrialResult) -> str | None:

@@ -19,6 +19,7 @@ import logging
 import multiprocessing as mp
 import os
 import signal
+import socket
 import threading
 import time
 from collections.abc import Iterable, Iterator
@@ -53,6 +54,7 @@ __all__ = [
     "shutdown_quietly",
 ]
 EXECUTORS = ("local", "ray")
+REACH_TIMEOUT_S = 5.0  # `ray.init` retries an unreachable address for minutes: ask first
 Finished = tuple[TrialRequest, TrialResult]
 
 
@@ -232,6 +234,8 @@ class RayExecutor:
             }
             if address is None and workers:
                 kwargs["num_cpus"] = workers
+            if address is not None:
+                check_reachable(address)
             try:
                 ray.init(address=address, **kwargs)
             except (ConnectionError, ValueError, RuntimeError) as exc:
@@ -264,6 +268,20 @@ class RayExecutor:
                 except Exception as exc:  # a task error, or its worker died twice
                     cause = getattr(exc, "cause", None) or exc
                     yield request, error_result(request, _one_line(cause))
+
+
+def check_reachable(address: str) -> None:
+    """InputError unless `HOST:PORT` (or `ray://HOST:PORT`) takes a TCP connection within
+    REACH_TIMEOUT_S; other address forms (`auto`) are left to Ray."""
+    host, _, port = address.removeprefix("ray://").rpartition(":")
+    if not host or not port.isdigit():
+        return
+    try:
+        socket.create_connection((host.strip("[]"), int(port)), timeout=REACH_TIMEOUT_S).close()
+    except OSError as exc:
+        raise InputError(
+            f"--address {address}: cannot reach Ray ({exc}); is `ray start --head` running there?"
+        ) from exc
 
 
 def make_executor(
