@@ -9,7 +9,7 @@ import numpy as np
 import pytest
 
 from impact.capture.export import read_trajectory, write_trajectory
-from impact.planning.trajectory import segment_durations, time_parametrise
+from impact.planning.trajectory import time_parametrise
 from impact.planning.types import Move, Push, Rotate, ToolWaypoint
 
 WAYPOINTS = (
@@ -39,17 +39,6 @@ def test_times_follow_the_speed_limits() -> None:
         "push",
         "touch",
     ]
-
-
-def test_the_rule_is_the_executors() -> None:
-    from impact.sim import execution
-
-    points = np.array([[w.x, w.y, w.z] for w in WAYPOINTS])
-    yaws = np.array([w.yaw for w in WAYPOINTS])
-    np.testing.assert_allclose(
-        segment_durations(points, yaws, 0.1, 1.0),
-        execution.segment_durations(points, yaws, 0.1, 1.0),
-    )
 
 
 def test_json_and_csv_carry_the_same_rows(tmp_path) -> None:

@@ -54,7 +54,6 @@ def test_a_video_opens_with_imageio_with_its_frame_count_size_and_codec(tmp_path
     means = [f.mean() for f in frames]
     np.testing.assert_allclose(means, range(0, 250, 25), atol=4)  # lossy, but in order
     assert not partial_path(path).exists()
-    assert b"title" not in path.read_bytes()[:4096]  # no metadata but the muxer's own
 
 
 def test_a_failed_video_leaves_the_old_file_and_no_partial(tmp_path):

@@ -11,20 +11,18 @@ from __future__ import annotations
 
 import json
 import math
-import time
 from dataclasses import dataclass, field
 from pathlib import Path
 
 import numpy as np
 
 from impact.capture.export import trajectory_json, write_trajectory
-from impact.costmap.build import build_cost_maps
 from impact.costmap.maps import CostMaps
 from impact.errors import InputError
 from impact.eval.methods import METHODS, CostSource
+from impact.eval.pipeline import Stopwatch, perceive_in, trial_streams
 from impact.outputs import output_dir, write_atomically
 from impact.perception.captures import OBJECTS_FILE, Capture, read_capture
-from impact.perception.fusion import fuse
 from impact.planning.trajectory import Trajectory, time_parametrise
 from impact.planning.types import PlanProblem, PlanResult, PlanStatus, Push, ToolPose
 from impact.sim.config import SimConfig  # settings only: sim/config.py imports no PyBullet
@@ -132,15 +130,8 @@ def plan_from_captures(
         raise InputError(f"--method {method}: re-planning needs live cameras, not a capture")
     out = output_dir(Path(out))
     sim = sim or SimConfig()
-    times: dict[str, float] = {}
-    clock = time.perf_counter()
-
-    def lap(stage: str) -> None:
-        nonlocal clock
-        now = time.perf_counter()
-        times[stage] = now - clock
-        clock = now
-
+    watch = Stopwatch()
+    lap = watch.lap
     capture = read_capture(folder)
     if execute:
         from impact.capture.replay import check_replayable
@@ -149,11 +140,13 @@ def plan_from_captures(
     lap("read")
     object_costs, provider = capture_costs(capture, chosen.costs, costs)
     lap("costs")
-    push_rng, plan_rng = (np.random.default_rng([seed, k]) for k in (1, 2))
-    voxels = fuse(capture.observation, capture.workspace)
-    lap("fusion")
-    maps = build_cost_maps(voxels, object_costs, capture.target, push_rng)
-    lap("cost_maps")
+    push_rng, plan_rng = trial_streams(seed)
+    seen = perceive_in(
+        capture.workspace, capture.target, capture.observation, object_costs, push_rng
+    )
+    voxels, maps = seen.voxels, seen.maps
+    watch.times.update(seen.stage_times_s)
+    watch.restart()
     sx, sy, syaw = capture.start
     problem = PlanProblem(maps, ToolPose(sx, sy, math.radians(syaw)))
     plan = chosen.make_planner().plan(problem, plan_rng)
@@ -190,7 +183,7 @@ def plan_from_captures(
         primitives=plan.primitives,
         hole_share=capture.hole_share,
         warnings=warnings,
-        stage_times_s=times,
+        stage_times_s=watch.times,
         files={**files, "summary": out / SUMMARY_JSON},
         replay=replay,
     )

@@ -61,10 +61,10 @@ def replay_trajectory(capture: Capture, trajectory: Trajectory) -> Replay:
     """Execute `trajectory` in the capture's simulated scene and score it."""
     check_replayable(capture)
     from impact.eval.metrics import trial_metrics
+    from impact.eval.trial import object_traces
     from impact.scene.loader import load_scene
     from impact.sim.config import SimConfig
     from impact.sim.world import Waypoint, World
-    from impact.viz.trial_figure import ObjectTrace
 
     spec = load_scene(capture.source.scene)
     config = SimConfig(
@@ -74,21 +74,14 @@ def replay_trajectory(capture: Capture, trajectory: Trajectory) -> Replay:
     with World.create(spec, seed=capture.source.seed, config=config) as world:
         rollout = world.execute(waypoints, stop_at=spec.target)
         metrics = trial_metrics(rollout, spec, world.gripper_distance(spec.target))
-        traces = []
-        for j, name in enumerate(world.object_names):
-            touched = rollout.contact[:, j]
-            traces.append(
-                ObjectTrace(
-                    name=name,
-                    start_xy=world.footprint_at(name, rollout.poses[0][j]),
-                    end_xy=world.footprint_at(name, rollout.poses[-1][j]),
-                    displacement_m=metrics.displacement.get(name, 0.0),
-                    contact_s=float(touched.sum() * rollout.time_step_s),
-                    first_contact_s=(
-                        float(np.argmax(touched) * rollout.time_step_s) if touched.any() else None
-                    ),
-                )
-            )
+        traces = object_traces(
+            world,
+            rollout.poses[0],
+            rollout.poses[-1],
+            rollout.contact,
+            rollout.time_step_s,
+            metrics.displacement,
+        )
     return Replay(
         end=rollout.end.value,
         reach_target=metrics.reach_target,
@@ -99,5 +92,5 @@ def replay_trajectory(capture: Capture, trajectory: Trajectory) -> Replay:
         displacement_m=dict(metrics.displacement),
         duration_s=rollout.duration_s,
         executed_xy=rollout.tool_path[:, :2],
-        traces=tuple(traces),
+        traces=traces,
     )

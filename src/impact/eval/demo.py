@@ -10,12 +10,11 @@ from __future__ import annotations
 import json
 from pathlib import Path
 
-import numpy as np
 from PIL import Image
 from rich.console import Console
 from rich.table import Table
 
-from impact.eval.pipeline import perceive
+from impact.eval.pipeline import perceive, trial_streams
 from impact.eval.result import TrialRequest
 from impact.eval.trial import run_trial
 from impact.scene.loader import load_scene
@@ -55,7 +54,7 @@ def run_demo(scene: str, out_dir: Path, seed: int, gui: bool, console: Console) 
     for name, cost in rated.costs.items():
         costs.add_row(name, str(cost), str(rated.reference[name]))
     console.print(costs)
-    seen = perceive(spec, obs, rated.costs, np.random.default_rng([seed, 1]))
+    seen = perceive(spec, obs, rated.costs, trial_streams(seed)[0])
     title = f"{spec.name} (offline costs, seed {seed})"
     written.append(costmap_figure(seen.maps, out_dir / "costmap_M_Mprime.png", title))
     written.append(voxel_figure(seen.maps, out_dir / "costmap_V.png", title))

@@ -13,7 +13,7 @@ from impact.costmap.config import CostMapConfig
 from impact.costmap.maps import CostMaps
 from impact.perception.fusion import FusionConfig, LabelledVoxels, fuse
 from impact.scene.observation import Observation
-from impact.scene.spec import SceneSpec
+from impact.scene.spec import SceneSpec, Workspace
 
 
 def reference_costs(spec: SceneSpec) -> dict[str, int]:
@@ -31,6 +31,29 @@ class Perceived:
     stage_times_s: dict[str, float]
 
 
+def trial_streams(seed: int) -> tuple[np.random.Generator, np.random.Generator]:
+    """The (push-outcome sampling, planner) generators of trial `seed`, streams [seed, 1] and
+    [seed, 2]: a trial, the demo and planning from a capture of the same seed draw alike."""
+    return np.random.default_rng([seed, 1]), np.random.default_rng([seed, 2])
+
+
+class Stopwatch:
+    """Seconds per stage: `lap(stage)` records the time since the previous lap."""
+
+    def __init__(self) -> None:
+        self.times: dict[str, float] = {}
+        self._clock = time.perf_counter()
+
+    def lap(self, stage: str) -> None:
+        now = time.perf_counter()
+        self.times[stage] = now - self._clock
+        self._clock = now
+
+    def restart(self) -> None:
+        """Start the next lap now (the time since the last one belongs to no stage)."""
+        self._clock = time.perf_counter()
+
+
 def perceive(
     spec: SceneSpec,
     observation: Observation,
@@ -40,9 +63,22 @@ def perceive(
     costmap: CostMapConfig | None = None,
 ) -> Perceived:
     """Fuse the observation and build V, M, f_s and M' with the given object costs."""
+    return perceive_in(spec.workspace, spec.target, observation, costs, rng, fusion, costmap)
+
+
+def perceive_in(
+    workspace: Workspace,
+    target: str,
+    observation: Observation,
+    costs: Mapping[str, int],
+    rng: np.random.Generator,
+    fusion: FusionConfig | None = None,
+    costmap: CostMapConfig | None = None,
+) -> Perceived:
+    """`perceive` for an observation without a scene file (a capture folder)."""
     t0 = time.perf_counter()
-    voxels = fuse(observation, spec.workspace, fusion)
+    voxels = fuse(observation, workspace, fusion)
     t1 = time.perf_counter()
-    maps = build_cost_maps(voxels, costs, spec.target, rng, costmap)
+    maps = build_cost_maps(voxels, costs, target, rng, costmap)
     t2 = time.perf_counter()
     return Perceived(observation, voxels, maps, {"fusion": t1 - t0, "cost_maps": t2 - t1})

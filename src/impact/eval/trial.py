@@ -14,7 +14,7 @@ import numpy as np
 
 from impact.eval.methods import METHODS, CostSource
 from impact.eval.metrics import no_motion_metrics, trial_metrics
-from impact.eval.pipeline import perceive
+from impact.eval.pipeline import Stopwatch, perceive, trial_streams
 from impact.eval.result import TrialEnd, TrialRequest, TrialResult, error_result
 from impact.planning.monitor import strays
 from impact.planning.types import PlanProblem, Push, ToolPose
@@ -181,18 +181,11 @@ def _world(waypoints) -> list[Waypoint]:
 
 
 def _run(request: TrialRequest, files: TrialFiles | None) -> TrialResult:
-    times: dict[str, float] = {}
-    clock = time.perf_counter()
-
-    def lap(stage: str) -> None:
-        nonlocal clock
-        now = time.perf_counter()
-        times[stage] = now - clock
-        clock = now
-
+    watch = Stopwatch()
+    lap, times = watch.lap, watch.times
     method = METHODS[request.method]
     spec = load_scene(request.scene)
-    push_rng, plan_rng = (np.random.default_rng([request.seed, k]) for k in (1, 2))
+    push_rng, plan_rng = trial_streams(request.seed)
     with World.create(spec, seed=request.seed) as world, _pictures(files, spec, world) as pictures:
         lap("world")
         observation = world.observe()
@@ -201,7 +194,7 @@ def _run(request: TrialRequest, files: TrialFiles | None) -> TrialResult:
         lap("costs")
         seen = perceive(spec, observation, costs, push_rng)
         times.update(seen.stage_times_s)
-        clock = time.perf_counter()
+        watch.restart()
         warnings += list(seen.voxels.warnings)
         start = ToolPose(spec.start[0], spec.start[1], math.radians(spec.start[2]))
         planner = method.make_planner()
@@ -233,7 +226,7 @@ def _run(request: TrialRequest, files: TrialFiles | None) -> TrialResult:
         loop = _ClosedLoop(world, spec, planner, costs, push_rng, plan_rng, method.replan, pictures)
         rollout = loop.run(problem, plan)
         times.update(loop.times)
-        clock = time.perf_counter()
+        watch.restart()
         warnings += loop.warnings
         m = trial_metrics(rollout, spec, world.gripper_distance(spec.target))
         lap("metrics")
@@ -352,7 +345,7 @@ class _Pictures:
     def _picture(self, result: TrialResult, observation, maps, rollout: Rollout | None):
         from impact.perception.marks import mark_objects
         from impact.semantics.rating import scene_labels
-        from impact.viz.trial_figure import ObjectTrace, TrialPicture
+        from impact.viz.trial_figure import TrialPicture
 
         world, spec = self.world, self.spec
         names = world.object_names
@@ -364,19 +357,7 @@ class _Pictures:
             first, last = rollout.poses[0], rollout.poses[-1]
             contact, dt = rollout.contact, rollout.time_step_s
             executed = rollout.tool_path[:, :2]
-        objects = []
-        for j, name in enumerate(names):
-            touched = contact[:, j]
-            objects.append(
-                ObjectTrace(
-                    name=name,
-                    start_xy=world.footprint_at(name, first[j]),
-                    end_xy=world.footprint_at(name, last[j]),
-                    displacement_m=result.displacement.get(name, 0.0),
-                    contact_s=float(touched.sum() * dt),
-                    first_contact_s=float(np.argmax(touched) * dt) if touched.any() else None,
-                )
-            )
+        objects = object_traces(world, first, last, contact, dt, result.displacement)
         outcome = "success" if result.success else "failure"
         status = "" if result.status == "found" else f" ({result.status})"
         return TrialPicture(
@@ -387,9 +368,31 @@ class _Pictures:
             planned_xy=tuple(plan.path_xy() for plan in self.plans),
             pushes_xy=tuple(p for plan in self.plans for p in _pushes(plan)),
             executed_xy=executed,
-            objects=tuple(objects),
+            objects=objects,
             target=spec.target,
         )
+
+
+def object_traces(world: World, first, last, contact: np.ndarray, dt: float, displacement):
+    """Each object of `world` for the trial figure: its footprint at the `first` and `last`
+    logged poses, its displacement [m], and how long and from when the robot touched it
+    (`contact`: a row of booleans per step of `dt` seconds)."""
+    from impact.viz.trial_figure import ObjectTrace
+
+    traces = []
+    for j, name in enumerate(world.object_names):
+        touched = contact[:, j]
+        traces.append(
+            ObjectTrace(
+                name=name,
+                start_xy=world.footprint_at(name, first[j]),
+                end_xy=world.footprint_at(name, last[j]),
+                displacement_m=displacement.get(name, 0.0),
+                contact_s=float(touched.sum() * dt),
+                first_contact_s=float(np.argmax(touched) * dt) if touched.any() else None,
+            )
+        )
+    return tuple(traces)
 
 
 def _pushes(plan) -> list[tuple[tuple[float, float], tuple[float, float]]]:

@@ -41,6 +41,24 @@ def _gl_view_matrix(T: np.ndarray) -> list[float]:
     return (flip @ cam_from_world).T.reshape(-1).tolist()
 
 
+def _camera_image(client: int, cam: CameraConfig, T: np.ndarray, flags: int | None = None):
+    """PyBullet's TinyRenderer image of `cam` at pose `T`: RGBA (H, W, 4) uint8, the depth
+    buffer (H, W) and the raw segmentation (`flags` passed only when given)."""
+    proj = pb.computeProjectionMatrixFOV(cam.fov_deg, cam.width / cam.height, cam.near_m, cam.far_m)
+    extra = {} if flags is None else {"flags": flags}
+    _, _, rgba, zbuf, seg = pb.getCameraImage(
+        cam.width,
+        cam.height,
+        viewMatrix=_gl_view_matrix(T),
+        projectionMatrix=proj,
+        renderer=pb.ER_TINY_RENDERER,
+        physicsClientId=client,
+        **extra,
+    )
+    rgba = np.asarray(rgba, dtype=np.uint8).reshape(cam.height, cam.width, 4)
+    return rgba, zbuf, seg
+
+
 def render(
     client: int,
     cam: CameraConfig,
@@ -50,17 +68,7 @@ def render(
     """Render one camera: RGB, z-depth in metres, and labels from PyBullet's body ids."""
     K = intrinsics_of(cam)
     T = world_from_camera(cam)
-    aspect = cam.width / cam.height
-    proj = pb.computeProjectionMatrixFOV(cam.fov_deg, aspect, cam.near_m, cam.far_m)
-    _, _, rgba, zbuf, seg = pb.getCameraImage(
-        cam.width,
-        cam.height,
-        viewMatrix=_gl_view_matrix(T),
-        projectionMatrix=proj,
-        renderer=pb.ER_TINY_RENDERER,
-        physicsClientId=client,
-    )
-    rgba = np.asarray(rgba, dtype=np.uint8).reshape(cam.height, cam.width, 4)
+    rgba, zbuf, seg = _camera_image(client, cam, T)
     zbuf = np.asarray(zbuf, dtype=np.float64).reshape(cam.height, cam.width)
     seg = np.asarray(seg, dtype=np.int64).reshape(cam.height, cam.width)
     near, far = cam.near_m, cam.far_m
@@ -94,18 +102,9 @@ def render_colour(
     Returns rgb (H, W, 3) uint8 and labels (H, W) int32 or None. Nothing in the physics
     changes: PyBullet only reads the bodies' poses to draw them.
     """
-    T = world_from_camera(cam)
-    proj = pb.computeProjectionMatrixFOV(cam.fov_deg, cam.width / cam.height, cam.near_m, cam.far_m)
-    _, _, rgba, _, seg = pb.getCameraImage(
-        cam.width,
-        cam.height,
-        viewMatrix=_gl_view_matrix(T),
-        projectionMatrix=proj,
-        renderer=pb.ER_TINY_RENDERER,
-        flags=0 if segmentation else pb.ER_NO_SEGMENTATION_MASK,
-        physicsClientId=client,
-    )
-    rgb = np.asarray(rgba, dtype=np.uint8).reshape(cam.height, cam.width, 4)[..., :3].copy()
+    flags = 0 if segmentation else pb.ER_NO_SEGMENTATION_MASK
+    rgba, _, seg = _camera_image(client, cam, world_from_camera(cam), flags)
+    rgb = rgba[..., :3].copy()
     if not segmentation:
         return rgb, None
     seg = np.asarray(seg, dtype=np.int64).reshape(cam.height, cam.width)
