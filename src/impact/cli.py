@@ -19,6 +19,7 @@ from impact.errors import (
     InputError,
     one_line_errors,
 )
+from impact.eval.bench_commands import CONFIG_OPTION
 from impact.eval.bench_commands import register as register_bench
 from impact.outputs import output_dir
 from impact.semantics.commands import register as register_semantics
@@ -240,6 +241,7 @@ def plan(
             "`impact capture`)",
         ),
     ] = False,
+    config: Annotated[Path | None, CONFIG_OPTION] = None,
 ) -> None:
     """Plan and execute one trial in PyBullet and print its metrics; or, with --captures,
     plan from RGB-D images on disk and export the trajectory."""
@@ -261,10 +263,12 @@ def plan(
     from impact.eval.deadline import check_time_limit, run_trial_limited
     from impact.eval.methods import resolve_methods
     from impact.eval.result import WALL_CLOCK_LIMIT, TrialRequest
+    from impact.eval.trial_config import load_config
     from impact.scene.loader import load_scene
     from impact.semantics.providers import make_provider
 
     check_time_limit(time_limit, "--time-limit")
+    trial_config = load_config(config)
     ids = resolve_methods(method, "--method")
     if len(ids) != 1:
         raise InputError(f"--method {method!r}: name one method, not a group")
@@ -275,7 +279,9 @@ def plan(
         if path is not None:
             _picture_path(path, flag, suffix)
     files = TrialFiles(video=video, figure=figure)
-    request = TrialRequest(scene=scene, method=method_id, seed=seed, costs=costs)
+    request = TrialRequest(
+        scene=scene, method=method_id, seed=seed, costs=costs, config=trial_config
+    )
     result = run_trial_limited(request, time_limit, FilesTrial(files) if files.paths() else None)
     if as_json:
         print(result.model_dump_json())

@@ -71,4 +71,3 @@ def load_strict(text: str) -> object:
             raise YamlError("an integer too long to read (over 4,300 digits)") from None
         reason = " ".join(str(exc).split())[:200]
         raise YamlError(f"a value YAML cannot read ({type(exc).__name__}: {reason})") from None
-

@@ -76,3 +76,25 @@ def test_registry_pairs_every_method_with_a_fitting_planner():
     check_registry()
     assert len(GROUPS["paper"]) == 8 and len(GROUPS["ablation"]) == 3
     assert set(GROUPS["all"]) == set(METHODS)
+
+
+def test_the_motion_cost_distance_is_ompls_own_bit_for_bit():
+    """The RRT* objective sums the squared differences in OMPL's order instead of calling
+    si.distance (half a million calls per solve): on this platform the two must agree."""
+    import math
+
+    from ompl import base as ob
+
+    space = ob.RealVectorStateSpace(3)
+    bounds = ob.RealVectorBounds(3)
+    bounds.setLow(-1.0)
+    bounds.setHigh(1.0)
+    space.setBounds(bounds)
+    rng = np.random.default_rng(11)
+    a, b = space.allocState(), space.allocState()
+    for _ in range(2000):
+        p, q = rng.uniform(-1, 1, 3), rng.uniform(-1, 1, 3)
+        for i in range(3):
+            a[i], b[i] = float(p[i]), float(q[i])
+        dx, dy, dz = a[0] - b[0], a[1] - b[1], a[2] - b[2]
+        assert math.sqrt(dx * dx + dy * dy + dz * dz) == space.distance(a, b)

@@ -54,9 +54,7 @@ class TrialFiles:
     video_size: tuple[int, int] | None = None  # width, height [px]; None: VIDEO_SIZE
 
     def paths(self) -> tuple[Path, ...]:
-        return tuple(
-            p for p in (self.video, self.figure, self.study_video) if p is not None
-        )
+        return tuple(p for p in (self.video, self.figure, self.study_video) if p is not None)
 
 
 class PictureTrial:

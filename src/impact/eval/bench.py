@@ -21,7 +21,7 @@ import json
 import time
 from collections.abc import Callable, Sequence
 from contextlib import contextmanager
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any, Protocol
 
@@ -30,9 +30,11 @@ from impact.eval.artifacts import BenchPictures, slug
 from impact.eval.deadline import DEFAULT_TRIAL_TIME_LIMIT_S, check_time_limit
 from impact.eval.executors import EXECUTORS, TrialExecutor, make_executor, shutdown_quietly
 from impact.eval.methods import METHODS, CostSource, resolve_methods
+from impact.eval.perception_share import SHARE_DIR, PerceptionShare, share_key
 from impact.eval.provenance import package_versions, provenance
 from impact.eval.result import WALL_CLOCK_LIMIT, TrialEnd, TrialRequest, TrialResult
 from impact.eval.store import DB_NAME, ResultStore, TrialKey
+from impact.eval.trial_config import TrialConfig
 from impact.outputs import output_dir
 
 BENCH_FORMAT = 1  # part of every config hash: bump to invalidate all stored trials
@@ -73,10 +75,16 @@ class BenchSpec:
     trial_time_limit_s: float = DEFAULT_TRIAL_TIME_LIMIT_S  # wall-clock seconds per trial
     videos: bool = False  # each trial run writes its front-camera video (MP4)
     figures: bool = False  # each trial run writes its trial figure (PNG)
+    config: TrialConfig = field(default_factory=TrialConfig)  # `--config FILE`, resolved
+    config_file: str | None = None  # the file it was read from (recorded in the run's row)
+    # The methods of a (scene, seed) share one observation and fusion (local executor only:
+    # Ray workers may be on machines that cannot see --out). Results are the same either way.
+    share_perception: bool = True
 
     def arguments(self) -> dict[str, Any]:
-        out = dataclasses.asdict(self)
+        out = {f.name: getattr(self, f.name) for f in dataclasses.fields(self)}
         out["scenes"], out["out"] = list(self.scenes), str(self.out)
+        out["config"] = self.config.model_dump(mode="json")
         return out
 
 
@@ -141,17 +149,6 @@ def _describe(obj: Any) -> Any:
     return repr(obj)
 
 
-def _default_configs() -> dict[str, Any]:
-    """The configs a trial runs with (run_trial uses their defaults)."""
-    from impact.costmap.config import CostMapConfig
-    from impact.perception.fusion import FusionConfig
-    from impact.planning.config import AStarConfig, Budget, MotionConfig
-    from impact.sim.config import SimConfig
-
-    configs = (SimConfig, FusionConfig, CostMapConfig, AStarConfig, MotionConfig, Budget)
-    return {c.__name__: _describe(c()) for c in configs}
-
-
 def _cost_config() -> dict[str, Any]:
     """The provider settings that change answers (not timeouts, retries or the cache)."""
     from impact.semantics.config import CostConfig
@@ -161,14 +158,20 @@ def _cost_config() -> dict[str, Any]:
 
 
 def config_hash(
-    scene_text: bytes, method: str, costs: str, cost_file: bytes | None, shared: dict[str, Any]
+    scene_text: bytes,
+    method: str,
+    costs: str,
+    cost_file: bytes | None,
+    shared: dict[str, Any],
+    config: TrialConfig | None = None,
 ) -> str:
     """16 hex digits over everything a trial's result depends on besides its seed.
 
     Hashed: the scene file's bytes, the method id and its planner options, the requested
     cost provider with the contents of a manual/replay file and the answer-changing provider
-    settings (methods that take provider costs only), the default configs of the world,
-    fusion, cost maps, A* and motion and the planning budget, the versions of impact, numpy,
+    settings (methods that take provider costs only), the trial's resolved `TrialConfig`
+    (world, fusion, cost maps, A*, motion, planning budget: the defaults overridden by a
+    `--config` file), the versions of impact, numpy,
     pybullet and ompl, the source of the package's modules that trials run
     (`trial_code_digest`), and BENCH_FORMAT. So any edit of trial code, even a comment,
     makes a resumed bench run every trial again rather than mix results of two versions.
@@ -180,6 +183,7 @@ def config_hash(
         "method": method,
         "planner": _describe(getattr(METHODS[method].make_planner(), "options", None)),
         "costs": costs,
+        "configs": (config or TrialConfig()).model_dump(mode="json"),
         **shared,
     }
     if costs:
@@ -207,7 +211,6 @@ def _shared_hash_inputs() -> dict[str, Any]:
     versions = package_versions()
     return {
         "format": BENCH_FORMAT,
-        "configs": _default_configs(),
         "versions": {k: versions.get(k) for k in HASHED_VERSIONS},
         "trial_code_sha256": trial_code_digest(),
     }
@@ -258,7 +261,8 @@ def plan_trials(spec: BenchSpec) -> list[PlannedTrial]:
     for name, _, text in scenes:
         for m in methods:
             key_costs = spec.costs if METHODS[m].costs is CostSource.PROVIDER else ""
-            hashes[name, m] = (key_costs, config_hash(text, m, key_costs, cost_file, shared))
+            digest = config_hash(text, m, key_costs, cost_file, shared, spec.config)
+            hashes[name, m] = (key_costs, digest)
     planned = []
     for seed in range(spec.trials):
         for name, load_as, _ in scenes:
@@ -267,7 +271,13 @@ def plan_trials(spec: BenchSpec) -> list[PlannedTrial]:
                 planned.append(
                     PlannedTrial(
                         TrialKey(name, m, seed, key_costs, digest),
-                        TrialRequest(scene=load_as, method=m, seed=seed, costs=worker_costs),
+                        TrialRequest(
+                            scene=load_as,
+                            method=m,
+                            seed=seed,
+                            costs=worker_costs,
+                            config=spec.config,
+                        ),
                     )
                 )
     return planned
@@ -326,15 +336,19 @@ def run_bench(
     with _exclusive(spec.out), ResultStore(spec.out / DB_NAME) as store:
         todo, stored = _pending(store, planned, spec.retry_errors)
         pictures = _pictures_for(spec, planned, todo)
-        factory = executor_factory or _executor_for(spec, pictures)
+        share = _share_for(spec, executor_factory)
+        trial_fn = BenchTrial(pictures, share) if pictures or share else None
+        factory = executor_factory or _executor_for(spec, trial_fn)
         executor = factory()  # Ray may be missing: exit 2
         finished = False
         try:
-            run = _BenchRun(store, spec, len(planned), len(planned) - len(todo))
+            run = _BenchRun(store, spec, len(planned), len(planned) - len(todo), share)
             run.store_all(executor, planned, todo, stored, observer)
             finished = True
         finally:
             shutdown_quietly(executor, abort=not finished)
+            if share is not None:
+                share.clear()
     return BenchSummary(
         out=spec.out,
         run_id=run.run_id,
@@ -363,20 +377,30 @@ def _pending(
 class _BenchRun:
     """One invocation's row of `runs` and its counts, kept up to date as trials are stored."""
 
-    def __init__(self, store: ResultStore, spec: BenchSpec, planned: int, skipped: int):
-        self.store, self.spec = store, spec
+    def __init__(
+        self,
+        store: ResultStore,
+        spec: BenchSpec,
+        planned: int,
+        skipped: int,
+        share: PerceptionShare | None = None,
+    ):
+        self.store, self.spec, self.share = store, spec, share
         self.info = provenance()
         self.run_id = store.start_run(spec.arguments(), self.info)
+        self.config_json = spec.config.canonical_json()
         self.counts = {"planned": planned, "skipped": skipped, "ran": 0, "errors": 0}
         self.time_limited = 0
 
     def store_all(self, executor, planned, todo, stored, observer: BenchObserver) -> None:
         keys = {t.request: t.key for t in todo}
+        shares = _ShareCounts(self.share, [t.request for t in todo])
         status = "failed"
         try:
             observer.started(planned, stored)
             for request, result in executor.run([t.request for t in todo]):
                 self._add(keys[request], result)
+                shares.finished(request)
                 observer.finished(keys[request], result)
             status = "finished"
         except BaseException as exc:
@@ -394,6 +418,7 @@ class _BenchRun:
             versions=self.info["versions"],  # type: ignore[arg-type]
             run_id=self.run_id,
             replace=self.spec.retry_errors,
+            config=self.config_json,
         )
         self.counts["ran"] += 1
         self.counts["errors"] += result.ended is TrialEnd.ERROR
@@ -420,8 +445,65 @@ def _pictures_for(
     return BenchPictures(spec.out, spec.videos, spec.figures, keys)
 
 
+@dataclass(frozen=True)
+class BenchTrial:
+    """The trial function of a bench run: `run_trial` with the run's pictures and its
+    perception share (picklable: the pool ships it to workers)."""
+
+    pictures: BenchPictures | None
+    share: PerceptionShare | None
+
+    def __call__(self, request: TrialRequest) -> TrialResult:
+        from impact.eval.trial import run_trial
+
+        files = self.pictures.files_for(request) if self.pictures else None
+        return run_trial(request, files, self.share)
+
+    def abandoned(self, request: TrialRequest) -> None:
+        if self.pictures is not None:
+            self.pictures.abandoned(request)
+
+
+def _share_for(spec: BenchSpec, executor_factory) -> PerceptionShare | None:
+    """The run's perception share, emptied of anything an earlier run left (None: off)."""
+    if not spec.share_perception or spec.executor != "local" or executor_factory is not None:
+        return None
+    share = PerceptionShare(spec.out / SHARE_DIR)
+    share.clear()
+    return share
+
+
+class _ShareCounts:
+    """How many trials of each share key are still to run; an entry is removed from the
+    share folder when its last trial finishes (so a few entries exist at a time)."""
+
+    def __init__(self, share: PerceptionShare | None, requests: Sequence[TrialRequest]):
+        self.share = share
+        self.left: dict[str, int] = {}
+        self.key: dict[TrialRequest, str] = {}
+        if share is None:
+            return
+        from impact.scene.loader import scene_path
+
+        by_scene: dict[str, bytes] = {}
+        for r in requests:
+            if r.scene not in by_scene:
+                by_scene[r.scene] = scene_path(r.scene).read_bytes()
+            k = share_key(by_scene[r.scene], r.seed, r.config)
+            self.key[r] = k
+            self.left[k] = self.left.get(k, 0) + 1
+
+    def finished(self, request: TrialRequest) -> None:
+        if self.share is None:
+            return
+        k = self.key[request]
+        self.left[k] -= 1
+        if not self.left[k]:
+            self.share.remove(k)
+
+
 def _executor_for(
-    spec: BenchSpec, trial_fn: BenchPictures | None = None
+    spec: BenchSpec, trial_fn: BenchTrial | None = None
 ) -> Callable[[], TrialExecutor]:
     return lambda: make_executor(
         spec.executor,

@@ -40,6 +40,13 @@ F = TypeVar("F", bound=Callable)
 
 
 _one_line_errors = one_line_errors()
+# `--config FILE.yaml` of `impact bench` and `impact plan` (eval/trial_config.py)
+CONFIG_OPTION = typer.Option(
+    "--config",
+    metavar="FILE.yaml",
+    help="override fields of the sim, fusion, costmap, astar, motion and budget configs "
+    '(docs/architecture.md, "Config files"); bench stores the result with every row',
+)
 
 
 class _Tally:
@@ -285,11 +292,13 @@ def bench(
             "links failed trials to theirs",
         ),
     ] = False,
+    config: Annotated[Path | None, CONFIG_OPTION] = None,
     quiet: Annotated[bool, typer.Option("--quiet", help="plain log lines, no live bar")] = False,
 ) -> None:
     """Run trials (resumable) into DIR/results.sqlite, then write the tables and figures."""
     from impact.eval.bench import BenchSpec, run_bench
     from impact.eval.report import write_report
+    from impact.eval.trial_config import load_config
 
     err = Console(stderr=True)
     spec = BenchSpec(
@@ -305,6 +314,8 @@ def bench(
         trial_time_limit_s=trial_time_limit,
         videos=videos,
         figures=figures,
+        config=load_config(config),
+        config_file=None if config is None else str(config),
     )
     observer = RichObserver(err) if err.is_terminal and not quiet else LogObserver(err)
     try:
@@ -335,11 +346,19 @@ def report(
         str | None,
         typer.Option(help="cost provider to report (default: the latest bench run's)"),
     ] = None,
+    config: Annotated[
+        str | None,
+        typer.Option(
+            "--config",
+            metavar="ID",
+            help="the config to report, by the id table.md lists (default: the latest run's)",
+        ),
+    ] = None,
 ) -> None:
     """Rebuild the tables and figures of a bench run from its results.sqlite alone."""
     from impact.eval.report import write_report
 
-    result = write_report(run_dir, costs)
+    result = write_report(run_dir, costs, config)
     print(f"wrote {', '.join(str(p) for p in result.files)}")
 
 

@@ -61,9 +61,13 @@ def perceive(
     rng: np.random.Generator,
     fusion: FusionConfig | None = None,
     costmap: CostMapConfig | None = None,
+    voxels: LabelledVoxels | None = None,
 ) -> Perceived:
-    """Fuse the observation and build V, M, f_s and M' with the given object costs."""
-    return perceive_in(spec.workspace, spec.target, observation, costs, rng, fusion, costmap)
+    """Fuse the observation (unless its `voxels` are given, already fused with `fusion`)
+    and build V, M, f_s and M' with the given object costs."""
+    return perceive_in(
+        spec.workspace, spec.target, observation, costs, rng, fusion, costmap, voxels
+    )
 
 
 def perceive_in(
@@ -74,11 +78,14 @@ def perceive_in(
     rng: np.random.Generator,
     fusion: FusionConfig | None = None,
     costmap: CostMapConfig | None = None,
+    voxels: LabelledVoxels | None = None,
 ) -> Perceived:
     """`perceive` for an observation without a scene file (a capture folder)."""
     t0 = time.perf_counter()
-    voxels = fuse(observation, workspace, fusion)
-    t1 = time.perf_counter()
+    fused = voxels is None
+    if fused:
+        voxels = fuse(observation, workspace, fusion)
+    t1 = time.perf_counter() if fused else t0  # given voxels: no time in fusion
     maps = build_cost_maps(voxels, costs, target, rng, costmap)
     t2 = time.perf_counter()
     return Perceived(observation, voxels, maps, {"fusion": t1 - t0, "cost_maps": t2 - t1})

@@ -47,6 +47,7 @@ from impact.eval.intervals import (
 )
 from impact.eval.methods import GROUPS, METHODS, CostSource
 from impact.eval.result import WALL_CLOCK_LIMIT, TrialEnd, TrialResult
+from impact.eval.selection import choose_config, choose_costs, select_trials, summarise_config
 from impact.eval.store import DB_NAME, ResultStore, StoredTrial
 
 Z95 = 1.959963984540054  # standard normal quantile at 0.975
@@ -191,45 +192,13 @@ def method_order(methods: Iterable[str]) -> list[str]:
     return known + sorted(present - set(known))
 
 
-def choose_costs(store: ResultStore, trials: Sequence[StoredTrial], costs: str | None) -> str:
-    """The cost provider to report: given, else the latest bench run's, else the only one."""
-    if costs is not None:
-        present = sorted({t.key.costs for t in trials} - {""})
-        if trials and costs not in present:  # (no trials at all: "no finished trials" says so)
-            have = ", ".join(present) if present else "none (only methods without object costs)"
-            raise InputError(f"--costs {costs!r}: no stored trial used it; providers: {have}")
-        return costs
-    runs = store.runs()
-    if runs:
-        return str(runs[-1].arguments.get("costs", ""))
-    kinds = sorted({t.key.costs for t in trials} - {""})
-    if len(kinds) > 1:
-        raise InputError(f"trials with several cost providers ({', '.join(kinds)}); pick --costs")
-    return kinds[0] if kinds else ""
-
-
-def select_trials(trials: Iterable[StoredTrial], costs: str) -> list[StoredTrial]:
-    """The newest row per (scene, method, seed) whose costs are `costs` or none at all.
-
-    Older rows of the same trial (another config hash, from before a change) stay in the
-    database but are not reported.
-    """
-    newest: dict[tuple[str, str, int], StoredTrial] = {}
-    for t in trials:
-        if t.key.costs not in ("", costs):
-            continue
-        k = (t.key.scene, t.key.method, t.key.seed)
-        if k not in newest or t.finished_at > newest[k].finished_at:
-            newest[k] = t
-    return [newest[k] for k in sorted(newest)]
-
-
 @dataclass(frozen=True)
 class Report:
     """A report's numbers and where they were written."""
 
     out: Path
     costs: str
+    config: str  # the config id of every trial in the tables (`eval.selection.config_id`)
     trials: tuple[StoredTrial, ...]
     rows: tuple[MethodRow, ...]
     files: tuple[Path, ...]
@@ -449,6 +418,7 @@ def table_md(
     costs: str,
     figures: Sequence[tuple[StoredTrial, str]] = (),
     comparisons: Sequence[PairedComparison] = (),
+    config_lines: Sequence[str] = (),
 ) -> str:
     """Table I as Markdown: rates in %, contact in s, unsafe displacement in cm; then the
     paired comparison (`paired_comparisons`) and the failed trials' figures
@@ -457,6 +427,7 @@ def table_md(
         "# Benchmark results",
         "",
         *_provenance_lines(trials, costs),
+        *config_lines,
         "",
         "Units: unsafe displacement in **cm** here (table.csv has it in metres), contact "
         "duration in seconds. Path cost sums the scenes' *reference* costs of touched objects "
@@ -582,7 +553,7 @@ def success_figure(rows: Sequence[MethodRow], path: Path) -> Path:
     return path
 
 
-def write_report(out: Path, costs: str | None = None) -> Report:
+def write_report(out: Path, costs: str | None = None, config: str | None = None) -> Report:
     """Rebuild every table and figure of `out` from `out/results.sqlite` (read only)."""
     out = Path(out)
     try:
@@ -595,9 +566,13 @@ def write_report(out: Path, costs: str | None = None) -> Report:
     with ResultStore(out / DB_NAME, readonly=True) as store:
         every = store.trials()
         chosen = choose_costs(store, every, costs)
-    trials = select_trials(every, chosen)
+        config_chosen = choose_config(store, every, config)
+    trials = select_trials(every, chosen, config_chosen)
     if not trials:
-        raise InputError(f"{out / DB_NAME}: no finished trials (for costs {chosen!r})")
+        raise InputError(
+            f"{out / DB_NAME}: no finished trials (for costs {chosen!r}, config {config_chosen})"
+        )
+    config_lines = summarise_config(every, config_chosen).lines()
     rows = build_rows(trials)
     written = []
 
@@ -607,7 +582,8 @@ def write_report(out: Path, costs: str | None = None) -> Report:
         written.append(path)
 
     comparisons = paired_comparisons(trials)
-    write("table.md", table_md(rows, trials, chosen, failed_figures(out, trials), comparisons))
+    figures = failed_figures(out, trials)
+    write("table.md", table_md(rows, trials, chosen, figures, comparisons, config_lines))
     write("table.csv", table_csv(rows))
     write("by_scene.csv", by_scene_csv(trials))
     table2 = ablation(rows)
@@ -619,4 +595,4 @@ def write_report(out: Path, costs: str | None = None) -> Report:
         write("ablation.md", ablation_md(table2))
         write("ablation.csv", ablation_csv(table2))
     written.append(success_figure(rows, out / FIGURE_FILE))
-    return Report(out, chosen, tuple(trials), tuple(rows), tuple(written))
+    return Report(out, chosen, config_chosen, tuple(trials), tuple(rows), tuple(written))

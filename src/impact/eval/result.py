@@ -7,6 +7,8 @@ from typing import Any
 
 from pydantic import BaseModel, ConfigDict, Field
 
+from impact.eval.trial_config import TrialConfig
+
 
 class TrialEnd(StrEnum):
     """Why a trial ended."""
@@ -32,6 +34,7 @@ class TrialRequest(BaseModel):
     method: str
     seed: int = Field(ge=0)
     costs: str = "offline"  # the cost provider string (see `impact costs --help`)
+    config: TrialConfig = Field(default_factory=TrialConfig)  # `--config FILE`, resolved
 
 
 class TrialResult(BaseModel):

@@ -49,6 +49,7 @@ PROVENANCE_COLUMNS = {
     "versions": "TEXT",
     "finished_at": "TEXT",
     "run_id": "INTEGER",
+    "config": "TEXT",  # the trial's resolved TrialConfig as JSON (NULL: written before)
 }
 
 
@@ -95,6 +96,7 @@ class StoredTrial:
     versions: dict[str, str]
     finished_at: str  # ISO 8601 UTC
     run_id: int | None
+    config: dict[str, Any] | None = None  # the resolved TrialConfig; None in older rows
 
 
 @dataclass(frozen=True)
@@ -257,6 +259,7 @@ class ResultStore:
         versions: dict[str, str],
         run_id: int | None = None,
         replace: bool = False,
+        config: str | None = None,
     ) -> bool:
         """Store one finished trial and commit; False when the key was already stored.
 
@@ -274,6 +277,7 @@ class ResultStore:
             "versions": _json(versions),
             "finished_at": utc_now(),
             "run_id": run_id,
+            "config": config,
         }
         verb = "INSERT OR REPLACE" if replace else "INSERT OR IGNORE"
         names = ", ".join(values)
@@ -372,4 +376,5 @@ def _stored(row: sqlite3.Row) -> StoredTrial:
         versions=json.loads((row["versions"] if "versions" in have else None) or "{}"),
         finished_at=(row["finished_at"] if "finished_at" in have else None) or "",
         run_id=row["run_id"] if "run_id" in have else None,
+        config=json.loads(row["config"]) if "config" in have and row["config"] else None,
     )

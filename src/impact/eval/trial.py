@@ -25,6 +25,7 @@ from impact.sim.world import Waypoint, World
 
 if TYPE_CHECKING:
     from impact.eval.artifacts import TrialFiles
+    from impact.eval.perception_share import PerceptionShare
 
 log = logging.getLogger(__name__)
 
@@ -43,14 +44,18 @@ def object_costs(request: TrialRequest, source: CostSource, spec, observation):
     return dict(rated.costs), rated.provider, list(rated.warnings)
 
 
-def run_trial(request: TrialRequest, files: TrialFiles | None = None) -> TrialResult:
+def run_trial(
+    request: TrialRequest, files: TrialFiles | None = None, share: PerceptionShare | None = None
+) -> TrialResult:
     """Run one trial; a failure inside becomes a result with status 'error', never a raise.
 
     With `files`, the trial also writes its video and figure (`_Pictures`); they change
-    nothing in the trial, and one that raises leaves no partial file behind.
+    nothing in the trial, and one that raises leaves no partial file behind. With `share`,
+    the observation and fusion of the trial's (scene, seed) are read from, or written to,
+    the bench run's share folder (`eval/perception_share.py`); the result is the same.
     """
     try:
-        return _run(request, files)
+        return _run(request, files, share)
     except Exception as exc:  # recorded, and the bench goes on
         log.debug("trial %s failed:\n%s", request, traceback.format_exc())
         return error_result(request, f"{type(exc).__name__}: {exc}")
@@ -69,9 +74,10 @@ class _ClosedLoop:
     where the tool is, the robot stops. Without
     `replan`, the whole plan runs open loop, as in the paper."""
 
-    def __init__(self, world, spec, planner, costs, push_rng, plan_rng, replan: bool, pictures):
+    def __init__(self, world, spec, planner, costs, rngs, perception, replan: bool, pictures):
         self.world, self.spec, self.planner, self.costs = world, spec, planner, costs
-        self.push_rng, self.plan_rng, self.replan = push_rng, plan_rng, replan
+        (self.push_rng, self.plan_rng), self.replan = rngs, replan
+        self.perception = perception  # (FusionConfig, CostMapConfig) of the trial's config
         self.pictures = pictures
         self.times: dict[str, float] = {"execute": 0.0}
         self.warnings: list[str] = []
@@ -130,7 +136,9 @@ class _ClosedLoop:
 
     def _observe(self):
         t0 = time.perf_counter()
-        seen = perceive(self.spec, self.world.observe(), self.costs, self.push_rng)
+        seen = perceive(
+            self.spec, self.world.observe(), self.costs, self.push_rng, *self.perception
+        )
         self.times["replan_perception"] = self.times.get("replan_perception", 0.0) + (
             time.perf_counter() - t0
         )
@@ -180,25 +188,42 @@ def _world(waypoints) -> list[Waypoint]:
     return [Waypoint(w.x, w.y, w.z, w.yaw) for w in waypoints]
 
 
-def _run(request: TrialRequest, files: TrialFiles | None) -> TrialResult:
+def _run(request: TrialRequest, files: TrialFiles | None, share) -> TrialResult:
     watch = Stopwatch()
     lap, times = watch.lap, watch.times
     method = METHODS[request.method]
     spec = load_scene(request.scene)
+    config = request.config
     push_rng, plan_rng = trial_streams(request.seed)
-    with World.create(spec, seed=request.seed) as world, _pictures(files, spec, world) as pictures:
+    with (
+        World.create(spec, seed=request.seed, config=config.sim) as world,
+        _pictures(files, spec, world) as pictures,
+    ):
         lap("world")
-        observation = world.observe()
+        key = share.key_for(request.scene, request.seed, config) if share else ""
+        shared = share.load(key) if share else None
+        observation, voxels = shared if shared else (world.observe(), None)
         lap("observe")
-        costs, provider, warnings = object_costs(request, method.costs, spec, observation)
+        rated = None
+        if share and method.costs is CostSource.PROVIDER:
+            rated = share.load_costs(key, request.costs)
+        if rated is None:
+            rated = object_costs(request, method.costs, spec, observation)
+            if share and method.costs is CostSource.PROVIDER:
+                share.save_costs(key, request.costs, *rated)
+        costs, provider, warnings = rated
         lap("costs")
-        seen = perceive(spec, observation, costs, push_rng)
+        seen = perceive(spec, observation, costs, push_rng, config.fusion, config.costmap, voxels)
+        if share and shared is None:
+            share.save(key, observation, seen.voxels)
         times.update(seen.stage_times_s)
         watch.restart()
         warnings += list(seen.voxels.warnings)
         start = ToolPose(spec.start[0], spec.start[1], math.radians(spec.start[2]))
         planner = method.make_planner()
-        problem = PlanProblem(seen.maps, start)
+        problem = PlanProblem(
+            seen.maps, start, config=config.astar, motion=config.motion, budget=config.budget
+        )
         plan = planner.plan(problem, plan_rng)
         lap("plan")
         common = dict(
@@ -223,7 +248,8 @@ def _run(request: TrialRequest, files: TrialFiles | None) -> TrialResult:
             )
             return pictures.finish(result, observation, seen.maps, None)
         pictures.planned(plan)
-        loop = _ClosedLoop(world, spec, planner, costs, push_rng, plan_rng, method.replan, pictures)
+        rngs, perception = (push_rng, plan_rng), (config.fusion, config.costmap)
+        loop = _ClosedLoop(world, spec, planner, costs, rngs, perception, method.replan, pictures)
         rollout = loop.run(problem, plan)
         times.update(loop.times)
         watch.restart()

@@ -38,7 +38,6 @@ class AStarConfig(BaseModel):
     # point within this much [m] of the nearest one (a transit is a way down, not across).
     descent_margin_m: float = Field(default=0.05, ge=0)
 
-
     @field_validator("push_fractions")
     @classmethod
     def _fractions(cls, v: tuple[float, ...]) -> tuple[float, ...]:

@@ -107,9 +107,7 @@ def arm_clear_height(search, tops: np.ndarray, cells: np.ndarray, height: float)
     return height
 
 
-def transit_height_within(
-    search, tops: np.ndarray, si: int, sj: int, radius_cells: float
-) -> float:
+def transit_height_within(search, tops: np.ndarray, si: int, sj: int, radius_cells: float) -> float:
     """Tool height [m] of a transit near (si, sj): the start height, or higher where a
     column of `tops` (nx, ny) [m] within `radius_cells` (inf: anywhere) stands taller than
     the fingertips would clear."""

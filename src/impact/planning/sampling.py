@@ -184,17 +184,23 @@ def _solve_in_child(
             bounds.setHigh(i, float(b))
         space.setBounds(bounds)
         ss = og.SimpleSetup(space)
-        blocked, cost, cell = grids.blocked, grids.cost, grids.cell
+        # OMPL calls back into Python for every state and motion (RRT* about half a million
+        # motion costs per solve), so the grids are flat Python lists, read by flat index.
+        blocked, cost = grids.blocked.ravel().tolist(), grids.cost.ravel().tolist()
+        cell = float(grids.cell)
         ox, oy, oz = (float(v) for v in lo)
+        x_hi, y_hi, z_hi = nx - 1, ny - 1, nz - 1
 
-        def voxel(s):
-            i = int((s[0] - ox) / cell)
-            j = int((s[1] - oy) / cell)
-            k = int((s[2] - oz) / cell)
-            return min(max(i, 0), nx - 1), min(max(j, 0), ny - 1), min(max(k, 0), nz - 1)
+        def voxel(x: float, y: float, z: float) -> int:
+            """The flat index of the voxel holding (x, y, z), clamped to the grid."""
+            i, j, k = int((x - ox) / cell), int((y - oy) / cell), int((z - oz) / cell)
+            i = 0 if i < 0 else (x_hi if i > x_hi else i)
+            j = 0 if j < 0 else (y_hi if j > y_hi else j)
+            k = 0 if k < 0 else (z_hi if k > z_hi else k)
+            return (i * ny + j) * nz + k
 
         def valid(s) -> bool:
-            return not blocked[voxel(s)]
+            return not blocked[voxel(s[0], s[1], s[2])]
 
         ss.setStateValidityChecker(valid)
         si = ss.getSpaceInformation()
@@ -221,13 +227,24 @@ def _solve_in_child(
                 self._si = si_
 
             def stateCost(self, s):  # noqa: N802 - OMPL's name
-                return ob.Cost(float(cost[voxel(s)]))
+                return ob.Cost(cost[voxel(s[0], s[1], s[2])])
 
             def motionCost(self, s1, s2):  # noqa: N802 - OMPL's name
-                d = self._si.distance(s1, s2)
-                mean = 0.5 * (cost[voxel(s1)] + cost[voxel(s2)])
-                return ob.Cost(d * (1.0 + opts.path_cost_weight * float(mean)))
+                # The Euclidean distance summed in the order of OMPL's RealVectorStateSpace
+                # (so it equals si.distance bit for bit; tested), without a call into C++.
+                x1, y1, z1, x2, y2, z2 = s1[0], s1[1], s1[2], s2[0], s2[1], s2[2]
+                dx, dy, dz = x1 - x2, y1 - y2, z1 - z2
+                d = math.sqrt(dx * dx + dy * dy + dz * dz)
+                c1 = seen.get((x1, y1, z1))
+                if c1 is None:
+                    c1 = seen[x1, y1, z1] = cost[voxel(x1, y1, z1)]
+                c2 = seen.get((x2, y2, z2))
+                if c2 is None:
+                    c2 = seen[x2, y2, z2] = cost[voxel(x2, y2, z2)]
+                return ob.Cost(d * (1.0 + weight * (0.5 * (c1 + c2))))
 
+        weight = float(opts.path_cost_weight)
+        seen: dict[tuple[float, float, float], float] = {}  # a state's cost, by its position
         objective = Objective(si)
         ss.setOptimizationObjective(objective)
         planner = og.RRTstar(si) if opts.algorithm == "rrtstar" else og.RRT(si)

@@ -23,6 +23,8 @@ import trimesh
 from impact.robot.urdf import shipped_data_file  # reads the data package, loads no physics
 from impact.scene import asset_cache
 from impact.scene.meshes import (
+    HULL_TOLERANCE_M,
+    MAX_PART_VERTICES,
     PROCEDURAL,
     Geometry,
     convex_part,
@@ -31,9 +33,11 @@ from impact.scene.meshes import (
     mass_properties,
     read_obj_objects,
     revolved_shell,
+    simplified_part,
 )
 
-GEOMETRY_VERSION = 1  # bump when any recipe or file format changes: every cache entry rebuilds
+GEOMETRY_VERSION = 2  # bump when any recipe or file format changes: every cache entry rebuilds
+# 2: collision parts simplified (`simplified_part`); its settings are in the cache key too
 
 
 class AssetKind(StrEnum):
@@ -225,15 +229,24 @@ def default_cache_dir() -> Path:
     return (Path(root) if root else Path.home() / ".cache" / "impact") / "assets"
 
 
+def asset_geometry(key: str, scale: float = 1.0) -> Geometry:
+    """The asset's full geometry at `scale`, in its object frame (metres), before the collision
+    parts are simplified for the simulator: what mass, footprint and height come from."""
+    spec = get_asset(key)
+    return fit_to_size(_RECIPES[key](), np.asarray(spec.size_m) * scale)
+
+
 def _asset_files(spec: AssetSpec, scale: float) -> dict[str, bytes]:
     """All files of one asset entry (URDF, OBJ meshes, model.json) as deterministic bytes."""
-    geometry = fit_to_size(_RECIPES[spec.key](), np.asarray(spec.size_m) * scale)
+    geometry = asset_geometry(spec.key, scale)
     mass = spec.mass_kg * scale**3
     props = mass_properties(geometry, mass)
-    collisions = [f"collision_{i:02d}.obj" for i in range(len(geometry.collision))]
+    # The simulator gets simplified parts; mass, footprint and height keep the full geometry.
+    parts = [simplified_part(p) for p in geometry.collision]
+    collisions = [f"collision_{i:02d}.obj" for i in range(len(parts))]
     files = {
         name: asset_cache.obj_text(part).encode()
-        for name, part in zip(collisions, geometry.collision, strict=True)
+        for name, part in zip(collisions, parts, strict=True)
     }
     visual = trimesh.util.concatenate(list(geometry.visual))
     files["visual.obj"] = asset_cache.obj_text(visual, normals=True).encode()
@@ -282,8 +295,8 @@ def build_asset(key: str, scale: float = 1.0, cache_dir: Path | None = None) -> 
     """The asset's URDF model at a uniform `scale` (rounded to 0.001), built once and cached.
 
     Files live in `cache_dir / "{key}@{scale:.3f}-{hash}"` (default `default_cache_dir()`);
-    the hash covers the spec and GEOMETRY_VERSION, so a change rebuilds. A corrupt entry is
-    detected through its sha256 manifest and rebuilt.
+    the hash covers the spec, GEOMETRY_VERSION and the collision simplification settings, so a
+    change rebuilds. A corrupt entry is detected through its sha256 manifest and rebuilt.
     """
     spec = get_asset(key)
     if not (isinstance(scale, numbers.Real) and math.isfinite(scale) and 0.0 < scale <= 10.0):
@@ -296,7 +309,11 @@ def build_asset(key: str, scale: float = 1.0, cache_dir: Path | None = None) -> 
     hit = _MEMO.get(memo_key)
     if hit is not None and asset_cache.entry_signature(hit[0].urdf.parent) == hit[1]:
         return hit[0]
-    payload = {"spec": asdict(spec), "geometry_version": GEOMETRY_VERSION}
+    payload = {
+        "spec": asdict(spec),
+        "geometry_version": GEOMETRY_VERSION,
+        "collision": {"max_vertices": MAX_PART_VERTICES, "tolerance_m": HULL_TOLERANCE_M},
+    }
     entry = memo_key[2] / f"{key}@{scale:.3f}-{asset_cache.digest(payload)}"
     asset_cache.load_or_build(entry, lambda: _asset_files(spec, scale))
     model = _read_model(entry)

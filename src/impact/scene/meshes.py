@@ -19,6 +19,11 @@ from scipy.spatial import ConvexHull
 SECTIONS = 32  # angular resolution of revolved visuals and solid collision parts
 WALL_SECTORS = 16  # convex wedges around the axis of a revolved container wall
 _SECTOR_ARC_POINTS = 3  # points per wedge arc (the chord sag at 16 sectors is ~2% of r)
+# The convex parts written for the simulator are simplified (`simplified_part`): a subset of
+# each hull's vertices, at most MAX_PART_VERTICES, within HULL_TOLERANCE_M of the full hull.
+# Fewer vertices make Bullet's collision tests cheaper (the 21 cm ball: 544 -> 263 vertices).
+MAX_PART_VERTICES = 300
+HULL_TOLERANCE_M = 0.002  # metres: largest distance of a dropped hull vertex from the kept hull
 
 
 @dataclass(frozen=True, eq=False)
@@ -61,6 +66,72 @@ def convex_part(points: np.ndarray) -> trimesh.Trimesh:
     if not hull.is_volume or hull.volume <= 0.0:
         raise ValueError(f"degenerate convex part from {len(points)} points")
     return hull
+
+
+def hull_deviation(original: trimesh.Trimesh, simplified: trimesh.Trimesh) -> float:
+    """Largest distance [m] of an `original` hull vertex from the `simplified` hull.
+
+    For a simplified hull inside the original (its vertices a subset) this is their Hausdorff
+    distance: the distance to a convex body is convex, so its maximum is at a vertex.
+    """
+    return float(_gaps(np.asarray(original.vertices), simplified).max())
+
+
+_SEED_DIRECTIONS = np.array(
+    [d for d in itertools.product((-1.0, 0.0, 1.0), repeat=3) if any(d)]
+)  # 26 directions: the first kept vertices are the part's extremes along them
+
+
+def simplified_part(
+    part: trimesh.Trimesh,
+    max_vertices: int = MAX_PART_VERTICES,
+    tolerance_m: float = HULL_TOLERANCE_M,
+) -> trimesh.Trimesh:
+    """A convex part with fewer vertices: a subset of its hull's, within `tolerance_m` of it.
+
+    Greedy insertion (as in quickhull): start from the extremes along 26 directions and the
+    flat bottom the part stands on, then keep adding the vertex farthest from the kept hull
+    until every vertex is within `tolerance_m`. The axis-aligned bounds and the bottom face
+    are kept exactly. Returns `part` itself if that needs more than `max_vertices`.
+    """
+    points = np.asarray(part.vertices)
+    kept = set(np.argmax(points @ _SEED_DIRECTIONS.T, axis=0).tolist())
+    bottom = np.flatnonzero(points[:, 2] <= points[:, 2].min() + 1e-9)
+    spread = np.ptp(points[bottom, :2], axis=0).max()
+    if spread > tolerance_m:  # a real face, not a pole: it is what the part rests on
+        kept.update(bottom.tolist())
+    order = sorted(kept)
+    while len(order) <= max_vertices:
+        if len(order) == len(points):
+            return part
+        hull = convex_part(points[order])
+        gaps = _plane_gaps(points, hull)
+        if gaps.max() <= tolerance_m:  # the exact distance can exceed the plane distance
+            gaps = _gaps(points, hull)
+            if gaps.max() <= tolerance_m:
+                return hull
+        order.append(int(np.argmax(gaps)))
+    return part
+
+
+def _plane_gaps(points: np.ndarray, hull: trimesh.Trimesh) -> np.ndarray:
+    """(N,) largest height [m] of each point above the hull's face planes, 0 inside: a lower
+    bound of its distance from the hull."""
+    offsets = np.einsum("ij,ij->i", hull.face_normals, hull.triangles[:, 0])
+    return np.maximum((points @ hull.face_normals.T - offsets).max(axis=1), 0.0)
+
+
+def _gaps(points: np.ndarray, hull: trimesh.Trimesh) -> np.ndarray:
+    """(N,) distance [m] of each point from a convex hull, 0 inside it."""
+    gaps = _plane_gaps(points, hull)
+    outside = np.flatnonzero(gaps > 0.0)
+    triangles = np.asarray(hull.triangles)
+    pairs_p = np.repeat(points[outside], len(triangles), axis=0)
+    pairs_t = np.tile(triangles, (len(outside), 1, 1))
+    closest = trimesh.triangles.closest_point(pairs_t, pairs_p)
+    distance = np.linalg.norm(closest - pairs_p, axis=1).reshape(len(outside), len(triangles))
+    gaps[outside] = distance.min(axis=1)
+    return gaps
 
 
 def _convex(points: np.ndarray) -> Geometry:

@@ -38,6 +38,12 @@ class SimConfig(BaseModel):
     model_config = ConfigDict(extra="forbid", frozen=True)
 
     time_step_s: float = Field(default=1.0 / 240.0, gt=0)  # physics step, seconds (240 Hz)
+    # Sequential-impulse iterations per step (PyBullet's numSolverIterations; Bullet's default
+    # is 50). Neighbouring objects in clutter share solver islands whose summed residual rarely
+    # meets Bullet's 1e-7 stop, so steps run them all: 77-90 % of a step at 50. At 20, rest
+    # drift stays under 0.05 mm over 2 s and pushes end as at 50 (benchmarks/physics_step.py,
+    # tests/sim/test_physics_settings.py); at 10 a pushed bowl stack went half as far.
+    solver_iterations: int = Field(default=20, ge=1)
     gui: bool = False  # open PyBullet's window instead of DIRECT mode
     jitter_xy_m: float = Field(default=0.005, ge=0)  # sigma of the per-trial position jitter
     jitter_yaw_deg: float = Field(default=3.0, ge=0)  # sigma of the per-trial yaw jitter

@@ -94,6 +94,9 @@ class World:
             pb.resetSimulation(physicsClientId=client)
             pb.setGravity(0, 0, -9.81, physicsClientId=client)
             pb.setTimeStep(config.time_step_s, physicsClientId=client)
+            pb.setPhysicsEngineParameter(
+                numSolverIterations=config.solver_iterations, physicsClientId=client
+            )
             table = _spawn_table(client)
             robot = Panda(client)
             bodies = {name: _spawn_object(client, pl, cache_dir) for name, pl in placements.items()}
