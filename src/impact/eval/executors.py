@@ -75,8 +75,29 @@ def run_in_worker(
     limit_s: float = DEFAULT_TRIAL_TIME_LIMIT_S,
 ) -> TrialResult:
     """What a worker process runs for one trial: `run_trial_limited` (default `trial_fn`:
-    impact's run_trial), so the trial itself runs in a child of the worker."""
+    impact's run_trial), so the trial itself runs in a child of the worker. The worker
+    parses the robot's meshes and the scene's once, before its first trial of the scene,
+    and every trial forked from it inherits them (`sim.world.warm_mesh_cache`)."""
+    _warm(request.scene)
     return run_trial_limited(request, limit_s, trial_fn)
+
+
+_WARMED_SCENES: set[str] = set()
+
+
+def _warm(scene: str) -> None:
+    """Warm this worker's mesh cache for `scene` once; a scene that does not load is left
+    to the trial, which records why."""
+    if scene in _WARMED_SCENES:
+        return
+    _WARMED_SCENES.add(scene)
+    try:
+        from impact.scene.loader import load_scene
+        from impact.sim.world import warm_mesh_cache
+
+        warm_mesh_cache(load_scene(scene))
+    except Exception:  # the trial itself will fail, with the reason
+        log.debug("warming the mesh cache for %s failed", scene, exc_info=True)
 
 
 def _init_worker(parent: int) -> None:

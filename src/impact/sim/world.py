@@ -225,6 +225,35 @@ class World:
         return run_waypoints(self, list(waypoints), stop_at, stop_distance_m, recorder)
 
 
+_WARM: set[str] = set()  # "robot" and the URDF files parsed by warm_mesh_cache
+
+
+def warm_mesh_cache(spec: SceneSpec | None = None, cache_dir: Path | None = None) -> None:
+    """Parse the Panda's meshes, and those of `spec`'s objects, once in this process.
+
+    PyBullet keeps every mesh file it has parsed for the life of the process, and processes
+    forked from it inherit them. A bench worker forks one child per trial (`eval/deadline.py`),
+    so without this each trial parsed the Panda's visual and collision meshes again: the
+    first `World.create` in a process took about 0.4 s against 0.14 s for the next, nearly
+    all of it in the Panda's `loadURDF`. Loads into a throwaway client; geometry and results
+    are the same either way. Does nothing for what it has loaded before.
+    """
+    todo = [] if spec is None else [build_asset(o.asset, o.scale, cache_dir) for o in spec.objects]
+    urdfs = {str(m.urdf) for m in todo} - _WARM
+    if "robot" in _WARM and not urdfs:
+        return
+    client = pb.connect(pb.DIRECT)
+    try:
+        if "robot" not in _WARM:
+            Panda(client)
+            _WARM.add("robot")
+        for urdf in sorted(urdfs):
+            pb.loadURDF(urdf, flags=pb.URDF_USE_INERTIA_FROM_FILE, physicsClientId=client)
+            _WARM.add(urdf)
+    finally:
+        pb.disconnect(physicsClientId=client)
+
+
 def _spawn_table(client: int) -> int:
     col = pb.createCollisionShape(
         pb.GEOM_BOX, halfExtents=TABLE_HALF_EXTENTS, physicsClientId=client
