@@ -62,8 +62,9 @@ def wall_maps():
     return make_maps(S, WALL, "target")
 
 
-def test_pushes_the_soft_box_when_the_detour_costs_more(wall_maps):
-    result = solve(wall_maps, WALL_START)
+@pytest.mark.parametrize("move_contact", ["brush", "no_deeper"])
+def test_pushes_the_soft_box_when_the_detour_costs_more(wall_maps, move_contact: str):
+    result = solve(wall_maps, WALL_START, config=AStarConfig(move_contact=move_contact))
     assert result.status is PlanStatus.FOUND
     pushes = [p for p in result.primitives if isinstance(p, Push)]
     assert [p.object for p in pushes] == ["box"]
@@ -440,3 +441,49 @@ def test_a_raised_height_is_not_tried_when_the_target_is_lower():
     shape = (40, 40)
     maps = make_maps(shape, {"target": (disc(shape, 30, 20, 3), -1)}, "target", height_cells=5)
     assert travel_heights(PlanProblem(maps, ToolPose(0.1, 0.2, 0.0))) == [0.04]
+
+
+def _cells_under_gripper(maps, footprint, x: float, y: float, yaw: float) -> int:
+    """How many cells of `footprint` the hand covers with the tool at (x, y, yaw)."""
+    from impact.planning.gripper import GripperFootprint
+
+    k = GripperFootprint().kernel(yaw, maps.grid.cell_m)
+    r = k.shape[0] // 2
+    i, j = maps.grid.cell_of_xy(x, y)
+    padded = np.pad(footprint, r)
+    return int((padded[i : i + 2 * r + 1, j : j + 2 * r + 1] & k).sum())
+
+
+def test_moves_that_may_not_press_deeper_never_brush_a_pushable_object():
+    """The only way to the target runs between a high-cost wall and a soft box, 20 cells
+    apart (a second wall closes the way round the box): the hand, 21 cells long across the
+    way (one yaw bin: it cannot turn; no pushes), passes only by brushing the box (allowed:
+    at most 12 cells). With `move_contact: no_deeper` (and "leave") no Move may put more of
+    the box under the hand, so no plan exists."""
+    shape = (60, 120)
+    box = rect(shape, 24, 31, 69, 80)
+    objects = {
+        "target": (disc(shape, 54, 60, 3), -1),
+        "box": (box, 2),
+        "wall": (rect(shape, 20, 36, 0, 49), 9),
+        "wall_beyond": (rect(shape, 20, 36, 80, 120), 9),
+    }
+    maps = make_maps(shape, objects, "target")
+    start = ToolPose(0.08, 0.60, 0.0)
+    one_yaw = AStarConfig(yaw_bins=1, max_pushes=0)
+
+    def worst(result) -> int:
+        assert result.status is PlanStatus.FOUND
+        assert not any(isinstance(p, Push) for p in result.primitives)
+        pts = [(w.x, w.y, w.yaw) for w in result.waypoints]
+        dense = [
+            (a[0] + t * (b[0] - a[0]), a[1] + t * (b[1] - a[1]), b[2])
+            for a, b in zip(pts[:-1], pts[1:], strict=True)
+            for t in np.linspace(0, 1, 40)
+        ]
+        return max(_cells_under_gripper(maps, box, *p) for p in dense)
+
+    assert worst(solve(maps, start, config=one_yaw)) > 0  # brushes the box on the way
+    for rule in ("no_deeper", "leave"):
+        strict = one_yaw.model_copy(update={"move_contact": rule})
+        assert solve(maps, start, config=strict).status is PlanStatus.NO_PATH

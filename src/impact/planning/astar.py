@@ -146,6 +146,7 @@ class _Search:
         self._contacts: dict = {}
         self._sweeps: dict = {}
         self._placements: dict = {}
+        self._depths: dict[int, tuple[list[int], ...]] = {}
         self._final_h: dict[int, list[float]] = {}
         self.transits: dict[tuple, tuple[float, float]] = {}  # source -> (C(transit), P)
         self.transit_height = problem.motion.approach_height_m
@@ -227,6 +228,25 @@ class _Search:
             near.append(bits.ravel().tolist() if self.n_obj < 63 else [-1] * (nx * ny))
         table = (tuple(values), tuple(near))
         self._placements[a] = table
+        return table
+
+    def depths(self, a: int) -> tuple[list[int], ...]:
+        """For one arrangement D (by id): per yaw bin, flat per cell, how many cells of the
+        pushable objects (grown by the contact margin for `move_contact` "leave") lie under
+        the gripper there."""
+        table = self._depths.get(a)
+        if table is not None:
+            return table
+        disp = self.arrangements[a]
+        L, nx, ny = self.L, self.nx, self.ny
+        out = []
+        for b in range(L.bins):
+            depth = np.zeros((nx, ny), dtype=np.int64)
+            for o, (dx, dy) in zip(L.objects, disp, strict=True):
+                dst, src = _shifted((nx, ny), dx, dy)
+                depth[dst] += o.near_count[b][src]
+            out.append(depth.ravel().tolist())
+        table = self._depths[a] = tuple(out)
         return table
 
     def _is_final(self, pushes: tuple) -> bool:
@@ -345,18 +365,34 @@ class _Search:
         here = table[b]
         at = i * self.ny + j
         inf = math.inf
+        # move_contact: "no_deeper" and "leave" limit how Moves and Rotates touch objects.
+        rule = cfg.move_contact if self.n_obj else "brush"
+        depth = self.depths(a) if rule != "brush" else None
+        d0 = depth[b][at] if depth is not None else 0
+        leave = rule == "leave" and d0 > 0  # touching: only moves that take the gripper off
         for off, di, dj, c in self._offsets:
             p = here[at + off]
-            if p != inf:
-                yield (i + di, j + dj, b, a), c + p, ("move", c, p), pushes
+            if p == inf:
+                continue
+            if depth is not None:
+                d = depth[b][at + off]
+                if d > d0 or (leave and d == d0):
+                    continue
+            yield (i + di, j + dj, b, a), c + p, ("move", c, p), pushes
         bins = cfg.yaw_bins
         if bins > 1:
             for sign in (1, -1):
+                d_turn = d0
                 for k in range(1, min(cfg.max_rotate_bins, bins // 2) + 1):
                     b2 = (b + sign * k) % bins
                     p = table[b2][at]
                     if p == inf:
                         break  # the turn sweeps through this yaw: larger turns are blocked too
+                    if depth is not None:
+                        d = depth[b2][at]
+                        if d > d_turn or (leave and d == d_turn):
+                            break  # the turn swings the gripper into (or along) an object
+                        d_turn = d
                     yield (i, j, b2, a), cfg.lambda_r + p, ("rotate", cfg.lambda_r, p), pushes
         beside = near[b][at]
         if beside and self.opts.allow_push and sum(pushes) < cfg.max_pushes:

@@ -2,6 +2,8 @@
 
 from __future__ import annotations
 
+from typing import Literal
+
 from pydantic import BaseModel, ConfigDict, Field, field_validator
 
 from impact.scene.spec import START_HEIGHT_M
@@ -34,6 +36,15 @@ class AStarConfig(BaseModel):
     proximity_m: float = Field(default=0.05, ge=0)  # the proximity penalty starts this close
     max_cell_cost: float = Field(default=9.0)  # a gripper over a cell of M' above this: invalid
     max_brush_cells: int = Field(default=12, ge=0)  # overlap with a pushable object allowed
+    # How Moves and Rotates may touch pushable objects (the paper's leave the world as it
+    # is; a gripper that touches a box while it moves drags the box along). Counted over the
+    # objects' cells grown by `contact_margin_cells` ("leave") or not grown ("no_deeper"):
+    #   "brush": up to `max_brush_cells` under the gripper, anywhere (the default);
+    #   "no_deeper": no Move or Rotate leaves more of them under the gripper than before;
+    #   "leave": once any is under the gripper, a Move or Rotate must leave fewer (or none).
+    # Tried on the tuning set, not adopted (docs/architecture.md, "Why pushes miss").
+    move_contact: Literal["brush", "no_deeper", "leave"] = "brush"
+    contact_margin_cells: int = Field(default=1, ge=0)
     # Where the start is unusable at travel height, the search begins at every free descent
     # point within this much [m] of the nearest one (a transit is a way down, not across).
     descent_margin_m: float = Field(default=0.05, ge=0)

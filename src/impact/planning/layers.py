@@ -38,6 +38,9 @@ class ObjectLayer:
     mean: tuple[np.ndarray, ...]
     hit: tuple[np.ndarray, ...]
     count: tuple[np.ndarray, ...]  # per bin: the object's cells under the gripper
+    # per bin: its cells grown by AStarConfig.contact_margin_cells under the gripper
+    # (`move_contact` "leave"; the same as `count` otherwise)
+    near_count: tuple[np.ndarray, ...]
     over_max: tuple[np.ndarray, ...]
     blocked: np.ndarray
     boundary: np.ndarray
@@ -164,6 +167,10 @@ def build_layers(
         )
         mean = tuple(_corr(vals, k) / n for k, n in zip(touching, kcount, strict=True))
         count = tuple(np.rint(_corr(fp, k)).astype(int) for k in touching)
+        near_count = count
+        if config.move_contact == "leave" and config.contact_margin_cells > 0:
+            grown = ndimage.binary_dilation(fp, iterations=config.contact_margin_cells)
+            near_count = tuple(np.rint(_corr(grown, k)).astype(int) for k in touching)
         arm_hit = arm_over((name,))
         wrist_hit = wrist_over((name,))
         hit = tuple((c > 0) | arm_hit | w for c, w in zip(count, wrist_hit, strict=True))
@@ -186,6 +193,7 @@ def build_layers(
                 mean,
                 hit,
                 count,
+                near_count,
                 over,
                 blocked,
                 cells,
