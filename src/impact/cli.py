@@ -253,6 +253,8 @@ def plan(
                 "--video and --figure are for simulated scenes; with --captures "
                 "the figure is written to --out"
             )
+        if config is not None:
+            raise InputError("--config is for simulated scenes; --captures plans with the defaults")
         plan_captures_command(captures, out_dir, costs, method, seed, execute, as_json, scene)
         return
     if scene is None:

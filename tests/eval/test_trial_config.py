@@ -142,6 +142,12 @@ def test_the_command_line_takes_config_files_and_refuses_bad_ones(tmp_path: Path
         lines = res.stderr.strip().splitlines()
         assert lines == [f"error: {bad}: astar.lambda_m: Input should be greater than 0 (got -1)"]
     assert not (tmp_path / "b" / DB_NAME).exists()
+    res = impact(
+        "plan", "--captures", str(tmp_path), "--out", str(tmp_path / "o"), "--config", str(bad)
+    )
+    assert res.returncode == 2 and res.stderr.strip().splitlines() == [
+        "error: --config is for simulated scenes; --captures plans with the defaults"
+    ]
     good = tmp_path / "no_push.yaml"
     good.write_text(NO_PUSH)
     res = impact("plan", "cardboard_vase", "--config", str(good), "--json")
