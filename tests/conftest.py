@@ -27,3 +27,31 @@ def write_scene(tmp_path: Path):
         return path
 
     return write
+
+
+# A scene whose trials are short (2.45 s of execution, under a second to plan), for the tests
+# that record videos.
+SHORT_REACH = """\
+name: short_reach
+description: A mug a little ahead of the start, a sponge to the side.
+target: mug
+unsafe: [sponge]
+objects:
+  - name: mug
+    asset: mug
+    xy: [0.60, 0.0]
+    reference_cost: -1
+  - name: sponge
+    asset: sponge
+    xy: [0.62, -0.25]
+    reference_cost: 1
+start: [0.50, 0.0, 0]
+"""
+
+
+@pytest.fixture(scope="session")
+def short_reach(tmp_path_factory: pytest.TempPathFactory) -> Path:
+    """The short_reach scene file, in a folder of its own (read it, do not write there)."""
+    path = tmp_path_factory.mktemp("short_reach") / "short_reach.yaml"
+    path.write_text(SHORT_REACH)
+    return path

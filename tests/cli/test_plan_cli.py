@@ -53,24 +53,6 @@ def test_plan_bad_input_is_one_line_exit_2(impact, tmp_path):
         assert len(lines) == 1 and lines[0].startswith("error: "), result.stderr
 
 
-SHORT_REACH = """\
-name: short_reach
-description: A mug a little ahead of the start, a sponge to the side.
-target: mug
-unsafe: [sponge]
-objects:
-  - name: mug
-    asset: mug
-    xy: [0.60, 0.0]
-    reference_cost: -1
-  - name: sponge
-    asset: sponge
-    xy: [0.62, -0.25]
-    reference_cost: 1
-start: [0.50, 0.0, 0]
-"""
-
-
 def video_frames(path) -> tuple[int, tuple[int, int]]:
     import imageio.v2 as iio
 
@@ -102,14 +84,13 @@ def test_bad_video_and_figure_paths_are_one_line_exit_2_before_the_trial(impact,
     assert sorted(p.name for p in tmp_path.iterdir()) == ["old.mp4"]
 
 
-def test_plan_writes_the_video_and_the_figure(impact, tmp_path):
+def test_plan_writes_the_video_and_the_figure(impact, tmp_path, short_reach):
     from PIL import Image
 
     from impact.sim.recording import VIDEO_SIZE
     from impact.viz.trial_figure import FIGURE_SIZE_PX
 
-    scene = tmp_path / "short_reach.yaml"
-    scene.write_text(SHORT_REACH)
+    scene = short_reach
     video, figure = tmp_path / "trial.mp4", tmp_path / "trial.png"
     result = impact("plan", str(scene), "--json", "--video", str(video), "--figure", str(figure))
     assert result.returncode == 0, result.stderr
@@ -120,9 +101,7 @@ def test_plan_writes_the_video_and_the_figure(impact, tmp_path):
     assert video.read_bytes()[4:8] == b"ftyp"  # an MP4
     with Image.open(figure) as png:
         assert png.format == "PNG" and png.size == FIGURE_SIZE_PX
-    assert sorted(p.name for p in tmp_path.iterdir()) == sorted(
-        [scene.name, video.name, figure.name]
-    )
+    assert sorted(p.name for p in tmp_path.iterdir()) == sorted([video.name, figure.name])
 
 
 def test_a_trial_stopped_at_its_time_limit_leaves_no_video(impact, tmp_path):
@@ -133,13 +112,12 @@ def test_a_trial_stopped_at_its_time_limit_leaves_no_video(impact, tmp_path):
     assert list(tmp_path.iterdir()) == []  # neither the video nor its partial file
 
 
-def test_render_puts_two_methods_side_by_side_in_step(impact, tmp_path):
+def test_render_puts_two_methods_side_by_side_in_step(impact, tmp_path, short_reach):
     from impact.eval.result import TrialRequest
     from impact.eval.trial import run_trial
     from impact.sim.recording import VIDEO_SIZE
 
-    scene = tmp_path / "short_reach.yaml"
-    scene.write_text(SHORT_REACH)
+    scene = short_reach
     out = tmp_path / "both.mp4"
     result = impact(
         "render", str(scene), "--methods", "impact,cf_astar", "--seed", "2", "--out", str(out)
@@ -151,7 +129,7 @@ def test_render_puts_two_methods_side_by_side_in_step(impact, tmp_path):
     ]
     expected = int(max(durations) * 25 + 1e-9) + 1
     assert video_frames(out) == (expected, (2 * VIDEO_SIZE[0], VIDEO_SIZE[1]))
-    assert sorted(p.name for p in tmp_path.iterdir()) == ["both.mp4", "short_reach.yaml"]
+    assert sorted(p.name for p in tmp_path.iterdir()) == ["both.mp4"]
     for args in (
         ("--methods", "impact"),
         ("--methods", "impact,impact"),

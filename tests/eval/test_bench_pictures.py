@@ -6,7 +6,6 @@ from __future__ import annotations
 
 import imageio.v2 as iio
 import pytest
-from picture_scenes import write_short_reach
 from PIL import Image
 
 from impact.eval.artifacts import artifact_path
@@ -20,11 +19,11 @@ METHODS = ("impact", "cf_astar")
 
 
 @pytest.fixture(scope="module")
-def run(tmp_path_factory):
+def run(tmp_path_factory, short_reach):
     """glass_gap (no plan for either method: failures) and a short reach (successes)."""
     root = tmp_path_factory.mktemp("pictures")
     spec = BenchSpec(
-        scenes=("glass_gap", str(write_short_reach(root))),
+        scenes=("glass_gap", str(short_reach)),
         methods=",".join(METHODS),
         trials=1,
         workers=2,

@@ -16,10 +16,9 @@ from impact.eval.bench import BenchSpec, plan_trials, run_bench
 from impact.eval.executors import LocalExecutor
 from impact.eval.report import write_report
 from impact.eval.result import TrialRequest
-from impact.eval.selection import config_id
 from impact.eval.store import DB_NAME
 from impact.eval.trial import run_trial
-from impact.eval.trial_config import TrialConfig, load_config, parse_config
+from impact.eval.trial_config import TrialConfig, config_id, load_config, parse_config
 
 NO_PUSH = "astar:\n  max_pushes: 0  # the A* may not push\n"
 

@@ -8,7 +8,6 @@ import time
 
 import imageio.v2 as iio
 import pytest
-from picture_scenes import write_short_reach
 from PIL import Image
 
 from impact.eval.artifacts import FilesTrial, PictureTrial, TrialFiles
@@ -35,10 +34,10 @@ def frames_of(path) -> tuple[int, tuple[int, int]]:
     [("short_reach", "cf_astar"), ("walled_cup", "impact")],  # walled_cup: a push
 )
 def test_a_recorded_trial_has_the_same_metrics_and_writes_its_video_and_figure(
-    tmp_path, scene, method
+    tmp_path, scene, method, short_reach
 ):
     if scene == "short_reach":
-        scene = str(write_short_reach(tmp_path))
+        scene = str(short_reach)
     request = TrialRequest(scene=scene, method=method, seed=1)
     plain = run_trial(request)
     files = TrialFiles(tmp_path / "t.mp4", tmp_path / "t.png", video_size=SIZE)
@@ -92,10 +91,12 @@ def test_a_child_killed_at_the_time_limit_leaves_no_file(tmp_path):
     assert sorted(p.name for p in tmp_path.iterdir()) == ["v.mp4"]
 
 
-def test_a_picture_that_cannot_be_written_is_a_warning_not_a_changed_result(tmp_path, monkeypatch):
+def test_a_picture_that_cannot_be_written_is_a_warning_not_a_changed_result(
+    tmp_path, monkeypatch, short_reach
+):
     from impact.viz import mp4
 
-    scene = str(write_short_reach(tmp_path))
+    scene = str(short_reach)
     request = TrialRequest(scene=scene, method="impact", seed=0)
     plain = run_trial(request)
 

@@ -30,7 +30,7 @@ from impact.eval.artifacts import BenchPictures, slug
 from impact.eval.deadline import DEFAULT_TRIAL_TIME_LIMIT_S, check_time_limit
 from impact.eval.executors import EXECUTORS, TrialExecutor, make_executor, shutdown_quietly
 from impact.eval.methods import METHODS, CostSource, resolve_methods
-from impact.eval.perception_share import SHARE_DIR, PerceptionShare, share_key
+from impact.eval.perception_share import SHARE_DIR, PerceptionShare
 from impact.eval.provenance import package_versions, provenance
 from impact.eval.result import WALL_CLOCK_LIMIT, TrialEnd, TrialRequest, TrialResult
 from impact.eval.store import DB_NAME, ResultStore, TrialKey
@@ -483,13 +483,8 @@ class _ShareCounts:
         self.key: dict[TrialRequest, str] = {}
         if share is None:
             return
-        from impact.scene.loader import scene_path
-
-        by_scene: dict[str, bytes] = {}
         for r in requests:
-            if r.scene not in by_scene:
-                by_scene[r.scene] = scene_path(r.scene).read_bytes()
-            k = share_key(by_scene[r.scene], r.seed, r.config)
+            k = share.key_for(r.scene, r.seed, r.config)
             self.key[r] = k
             self.left[k] = self.left.get(k, 0) + 1
 

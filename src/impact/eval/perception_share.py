@@ -24,6 +24,7 @@ Entries are plain `.npz` arrays plus a JSON description, read without pickle.
 from __future__ import annotations
 
 import contextlib
+import functools
 import hashlib
 import io
 import json
@@ -55,6 +56,14 @@ def share_key(scene_bytes: bytes, seed: int, config: TrialConfig) -> str:
     return hashlib.sha256(text.encode()).hexdigest()[:20]
 
 
+@functools.lru_cache(maxsize=256)
+def _scene_bytes(scene: str) -> bytes:
+    """The bytes of a scene file, read once per process (a run plans from fixed files)."""
+    from impact.scene.loader import scene_path
+
+    return scene_path(scene).read_bytes()
+
+
 @dataclass(frozen=True)
 class PerceptionShare:
     """The share folder of one bench run (picklable: workers get it with the trial)."""
@@ -63,9 +72,7 @@ class PerceptionShare:
 
     def key_for(self, scene: str, seed: int, config: TrialConfig) -> str:
         """The key of a trial asked for by `scene` (a bundled name or a YAML path)."""
-        from impact.scene.loader import scene_path
-
-        return share_key(scene_path(scene).read_bytes(), seed, config)
+        return share_key(_scene_bytes(scene), seed, config)
 
     def path(self, key: str) -> Path:
         return self.folder / f"{key}.npz"

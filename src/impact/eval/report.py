@@ -198,7 +198,7 @@ class Report:
 
     out: Path
     costs: str
-    config: str  # the config id of every trial in the tables (`eval.selection.config_id`)
+    config: str  # the config id of every trial in the tables (`eval.trial_config.config_id`)
     trials: tuple[StoredTrial, ...]
     rows: tuple[MethodRow, ...]
     files: tuple[Path, ...]

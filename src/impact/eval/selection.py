@@ -4,25 +4,12 @@ table never mixes them (`impact report --costs ... --config ...` picks another).
 
 from __future__ import annotations
 
-import hashlib
-import json
 from collections.abc import Iterable, Sequence
 from dataclasses import dataclass
-from typing import Any
 
 from impact.errors import InputError, literal
 from impact.eval.store import ResultStore, StoredTrial
-from impact.eval.trial_config import describe_config
-
-UNRECORDED = "unrecorded"  # the config id of rows written before configs were stored
-
-
-def config_id(config: dict[str, Any] | None) -> str:
-    """The 12-hex-digit id of a stored resolved config (`TrialConfig.digest` of it)."""
-    if config is None:
-        return UNRECORDED
-    text = json.dumps(config, sort_keys=True, separators=(",", ":"))
-    return hashlib.sha256(text.encode()).hexdigest()[:12]
+from impact.eval.trial_config import UNRECORDED, config_id, describe_config
 
 
 def choose_costs(store: ResultStore, trials: Sequence[StoredTrial], costs: str | None) -> str:

@@ -64,11 +64,11 @@ class TrialConfig(BaseModel):
 
     def canonical_json(self) -> str:
         """The resolved config as JSON with sorted keys: what rows store and hashes cover."""
-        return json.dumps(self.model_dump(mode="json"), sort_keys=True, separators=(",", ":"))
+        return _canonical(self.model_dump(mode="json"))
 
     def digest(self) -> str:
         """12 hex digits naming this resolved config (the same for the same values)."""
-        return hashlib.sha256(self.canonical_json().encode()).hexdigest()[:12]
+        return config_id(self.model_dump(mode="json"))
 
     def differences(self) -> list[str]:
         """`section.field = value` for every field that differs from the defaults."""
@@ -76,6 +76,18 @@ class TrialConfig(BaseModel):
 
 
 SECTIONS = tuple(TrialConfig.model_fields)
+UNRECORDED = "unrecorded"  # the config id of rows written before configs were stored
+
+
+def _canonical(data: dict[str, Any]) -> str:
+    return json.dumps(data, sort_keys=True, separators=(",", ":"))
+
+
+def config_id(resolved: dict[str, Any] | None) -> str:
+    """The 12-hex-digit id of a resolved config as JSON data (a stored row's `config`)."""
+    if resolved is None:
+        return UNRECORDED
+    return hashlib.sha256(_canonical(resolved).encode()).hexdigest()[:12]
 
 
 def _leaves(data: dict[str, Any], prefix: str = ""):
