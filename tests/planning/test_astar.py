@@ -12,7 +12,7 @@ from hypothesis import strategies as st
 from synthetic import disc, make_maps, rect
 
 from impact.planning.astar import AStarOptions, ContactAwareAStar, _Search
-from impact.planning.config import AStarConfig
+from impact.planning.config import AStarConfig, MotionConfig
 from impact.planning.descent import start_states
 from impact.planning.layers import build_layers
 from impact.planning.types import (
@@ -30,8 +30,13 @@ NODIR = AStarOptions("astar_nodir", map_kind=MapKind.M, directional=False)
 CF = AStarOptions("cf_astar", allow_push=False, collision_free=True)
 
 
-def solve(maps, start, options=IMPACT, config=None):
-    problem = PlanProblem(maps, start, config=config or AStarConfig())
+# The hand-made objects stand 0.09 m tall: at the raised travel height (0.10 m) the
+# fingertips pass over them. Tests of the planar search plan at the base height only.
+BASE_ONLY = MotionConfig(raised_travel_heights_m=())
+
+
+def solve(maps, start, options=IMPACT, config=None, motion=BASE_ONLY):
+    problem = PlanProblem(maps, start, config=config or AStarConfig(), motion=motion)
     return ContactAwareAStar(options).plan(problem, np.random.default_rng(0))
 
 
@@ -300,7 +305,7 @@ def test_astar_cost_equals_dijkstra_without_pushes(blocks, bins):
     objects = {n: v for n, v in objects.items() if v[0].any()}
     maps = make_maps(shape, objects, "target")
     config = AStarConfig(yaw_bins=bins)
-    problem = PlanProblem(maps, ToolPose(0.05, 0.22, 0.0), config=config)
+    problem = PlanProblem(maps, ToolPose(0.05, 0.22, 0.0), config=config, motion=BASE_ONLY)
     result = ContactAwareAStar(CF).plan(problem, np.random.default_rng(0))
     others = tuple(n for n in maps.names if n != "target")
     layers = build_layers(maps, maps.M_prime, (), others, problem.gripper, config)
@@ -420,27 +425,54 @@ def test_the_gripper_passes_over_what_stays_below_its_fingertips_at_a_raised_hei
     height (0.10 m, which the 0.12 m target reaches) the fingertips pass 4 cm over it, so
     the plan goes there. Without raised heights there is no path."""
     from impact.planning.astar import objects_under, travel_heights
-    from impact.planning.config import MotionConfig
 
     maps = _with_low_wall(4)
     start = ToolPose(0.10, 0.30, 0.0)
     assert travel_heights(PlanProblem(maps, start)) == [0.10, 0.04]
     assert objects_under(maps, 0.10) == {"wall"} and objects_under(maps, 0.04) == set()
-    raised = solve(maps, start)
+    raised = solve(maps, start, motion=MotionConfig())
     assert raised.status is PlanStatus.FOUND
     assert {round(w.z, 3) for w in raised.waypoints[1:]} == {0.10}
-    flat = PlanProblem(maps, start, motion=MotionConfig(raised_travel_heights_m=()))
-    result = ContactAwareAStar(IMPACT).plan(flat, np.random.default_rng(0))
-    assert result.status is PlanStatus.NO_PATH
+    assert solve(maps, start).status is PlanStatus.NO_PATH  # the base height only
 
 
-def test_a_raised_height_is_not_tried_when_the_target_is_lower():
-    """A 0.06 m target is touched from the base travel height only."""
+def _low_target_behind_a_low_wall(beside: bool):
+    """A 0.06 m target behind a 0.05 m high-cost wall across the map; with `beside`, a
+    0.09 m high-cost ring stands round the target, closer than the fingers' half-length."""
+    shape = (60, 60)
+    objects = {"target": (disc(shape, 46, 30, 1), -1), "wall": (rect(shape, 28, 32, 0, 60), 9)}
+    if beside:
+        objects["ring"] = (disc(shape, 46, 30, 12) & ~disc(shape, 46, 30, 2), 9)
+    maps = make_maps(shape, objects, "target", height_cells=8)
+    empty = maps.labels[0, 0, 20]
+    maps.labels[objects["wall"][0], 1 + 4 :] = empty
+    maps.labels[objects["target"][0], 1 + 5 :] = empty
+    return maps
+
+
+def test_a_low_target_is_reached_from_a_raised_height_by_a_checked_last_descent():
+    """A 0.06 m target behind a 0.05 m wall: the base height meets the wall; the raised
+    height (0.10 m) passes over it and comes straight down over the target at the end.
+    Where a post beside the target would meet the gripper on its way down, the descent is
+    refused and there is no plan; without the checked descent (`descend_to_target` off) a
+    raised height is not tried for a target this low."""
     from impact.planning.astar import travel_heights
 
-    shape = (40, 40)
-    maps = make_maps(shape, {"target": (disc(shape, 30, 20, 3), -1)}, "target", height_cells=5)
-    assert travel_heights(PlanProblem(maps, ToolPose(0.1, 0.2, 0.0))) == [0.04]
+    maps = _low_target_behind_a_low_wall(beside=False)
+    start = ToolPose(0.10, 0.30, 0.0)
+    off = AStarConfig(descend_to_target=False)
+    assert travel_heights(PlanProblem(maps, start, config=off)) == [0.04]
+    assert travel_heights(PlanProblem(maps, start)) == [0.10, 0.04]
+    assert solve(maps, start, config=off, motion=MotionConfig()).status is PlanStatus.NO_PATH
+    found = solve(maps, start, motion=MotionConfig())
+    assert found.status is PlanStatus.FOUND
+    zs = [round(w.z, 3) for w in found.waypoints[1:]]
+    assert zs[0] == 0.10 and zs[-1] < 0.06  # travels raised, ends down at touch height
+    assert all(z == 0.10 for z in zs[: zs.index(zs[-1])])  # only the last leg comes down
+    x, y = found.waypoints[-1].x, found.waypoints[-1].y
+    assert maps.grid.cell_of_xy(x, y)[0] >= 38  # came down beyond the wall
+    walled = _low_target_behind_a_low_wall(beside=True)
+    assert solve(walled, start, motion=MotionConfig()).status is PlanStatus.NO_PATH
 
 
 def _cells_under_gripper(maps, footprint, x: float, y: float, yaw: float) -> int:

@@ -39,6 +39,7 @@ from impact.planning.types import (
 from impact.planning.waypoints import (
     FINGERTIP_BELOW_TOOL_M,
     plan_waypoints,
+    touch_height_m,
     touch_height_wanted_m,
 )
 
@@ -95,19 +96,60 @@ class ContactAwareAStar:
         else:
             pushable = tuple(n for n in others if maps.is_low_cost(n))
             fixed = tuple(n for n in others if not maps.is_low_cost(n))
-        layers = build_layers(maps, values, pushable, fixed, problem.gripper, cfg, height)
-        search = _Search(layers, problem, opts, t0)
+        goal, landing = None, None
+        touch = descent_height_m(problem)
+        if touch is not None:
+            goal, landing = _last_descent(
+                maps, values, pushable, (*fixed, *sorted(under)), problem, touch
+            )
+        layers = build_layers(maps, values, pushable, fixed, problem.gripper, cfg, height, goal)
+        search = _Search(layers, problem, opts, t0, landing)
         return search.run(self.name)
+
+
+def _last_descent(maps, values, pushable, fixed, problem: PlanProblem, touch_m: float):
+    """Where a last descent to touch height `touch_m` [m] may end: per yaw bin, (nx, ny) bool,
+    the gripper touching the target there with nothing fixed under it and the arm meeting
+    nothing; and per pushable object (in `pushable`'s order) its own per-bin flat lists of
+    cells where the gripper or arm at touch height would meet it at zero displacement (None
+    for an object that stays below the fingertips even there)."""
+    under = objects_under(maps, touch_m)
+    below = tuple(n for n in pushable if n not in under)
+    layers = build_layers(
+        maps,
+        values,
+        below,
+        tuple(n for n in fixed if n not in under),
+        problem.gripper,
+        problem.config,
+        touch_m,
+    )
+    goal = tuple(g & ~inv for g, inv in zip(layers.goal, layers.invalid, strict=True))
+    hits = {o.name: [a.ravel().tolist() for a in o.hit] for o in layers.objects}
+    return goal, [hits.get(n) for n in pushable]
 
 
 def travel_heights(problem: PlanProblem) -> list[float]:
     """The travel heights [m] to plan at, highest first: each raised height the target's
-    top reaches (so the gripper touches it at that height, with no descent the search does
-    not model), then the base travel height."""
+    top reaches (so the gripper touches it at that height), or every raised height with
+    `AStarConfig.descend_to_target` (the last descent to a lower target is then checked),
+    then the base travel height."""
     m = problem.motion
     top = problem.maps.top_m(problem.maps.target)
     raised = sorted((h for h in m.raised_travel_heights_m if h > m.travel_height_m), reverse=True)
+    if problem.config.descend_to_target:
+        return [*raised, m.travel_height_m]
     return [h for h in raised if touch_height_wanted_m(top) >= h] + [m.travel_height_m]
+
+
+def descent_height_m(problem: PlanProblem) -> float | None:
+    """The tool height [m] of a checked last descent at this travel height: where the
+    gripper touches a target lower than the travel height; None when it touches it there."""
+    m = problem.motion
+    if not problem.config.descend_to_target:
+        return None
+    touch = touch_height_m(problem)
+    return touch if touch < m.travel_height_m - 1e-9 else None
 
 
 def objects_under(maps, travel_height_m: float) -> set[str]:
@@ -119,8 +161,18 @@ def objects_under(maps, travel_height_m: float) -> set[str]:
 
 
 class _Search:
-    def __init__(self, layers: SearchLayers, problem: PlanProblem, opts: AStarOptions, t0: float):
+    def __init__(
+        self,
+        layers: SearchLayers,
+        problem: PlanProblem,
+        opts: AStarOptions,
+        t0: float,
+        landing: list | None = None,
+    ):
         self.L = layers
+        # With a checked last descent: per pushable object, per bin, the cells (in its own
+        # frame) where the gripper coming down would meet it; a goal there is no goal.
+        self.landing = landing
         self.problem = problem
         self.opts = opts
         self.cfg = problem.config
@@ -249,6 +301,16 @@ class _Search:
         table = self._depths[a] = tuple(out)
         return table
 
+    def _lands(self, s) -> bool:
+        """The last descent from state `s` meets no pushable object where D has put it."""
+        i, j, b, a = s
+        nx, ny = self.nx, self.ny
+        for cells, (dx, dy) in zip(self.landing, self.arrangements[a], strict=True):
+            oi, oj = i - dx, j - dy
+            if cells is not None and 0 <= oi < nx and 0 <= oj < ny and cells[b][oi * ny + oj]:
+                return False
+        return True
+
     def _is_final(self, pushes: tuple) -> bool:
         return self.opts.allow_push and sum(pushes) >= self.cfg.max_pushes
 
@@ -328,7 +390,7 @@ class _Search:
                     continue
             closed.add(s)
             i, j, b, _ = s
-            if goal[b][i * ny + j]:
+            if goal[b][i * ny + j] and (self.landing is None or self._lands(s)):
                 return self._found(planner, s, parent, expansions)
             expansions += 1
             if expansions >= budget.expansions or (

@@ -48,6 +48,11 @@ class AStarConfig(BaseModel):
     # Where the start is unusable at travel height, the search begins at every free descent
     # point within this much [m] of the nearest one (a transit is a way down, not across).
     descent_margin_m: float = Field(default=0.05, ge=0)
+    # At a raised travel height, a target lower than the fingertips is reached by coming
+    # straight down over it at the end, the placement at touch height checked like any
+    # other (chosen on the tuning set; False: raised heights only for targets the gripper
+    # meets up there).
+    descend_to_target: bool = True
 
     @field_validator("push_fractions")
     @classmethod

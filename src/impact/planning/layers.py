@@ -79,12 +79,14 @@ def build_layers(
     gripper: GripperFootprint,
     config: AStarConfig,
     travel_height_m: float = 0.04,
+    goal: tuple[np.ndarray, ...] | None = None,
 ) -> SearchLayers:
     """Layers for one search.
 
     values: the 2D map the search prices cells with (M or M'). pushable: objects that may be
     displaced (their cells are priced and penalised as contact). fixed_obstacles: objects the
-    gripper may never overlap.
+    gripper may never overlap. goal: per yaw bin, (nx, ny) bool where the search ends, in
+    place of "the gripper touches the target at travel height" (a checked last descent).
     """
     nx, ny = maps.grid.shape_2d
     cell = maps.grid.cell_m
@@ -128,7 +130,7 @@ def build_layers(
     dist_fixed = ndimage.distance_transform_edt(~fixed) * cell if fixed.any() else None
 
     target_tall = maps.target not in low
-    invalid, base_mean, proximity, goal, kcount = [], [], [], [], []
+    invalid, base_mean, proximity, touch, kcount = [], [], [], [], []
     kernels, finger_kernels = [], []
     for b in range(bins):
         k = gripper.kernel(yaw_of_bin(b, bins), cell)
@@ -150,9 +152,10 @@ def build_layers(
             proximity.append(np.zeros((nx, ny)))
         # Reaching = touching the target with the gripper: the hand, where the target is
         # tall enough to meet it at travel height, else the fingers (paper Sec. V-D).
-        goal.append(_corr(target, k if target_tall else kf) > 0.5)
+        touch.append(_corr(target, k if target_tall else kf) > 0.5)
 
-    heuristic = relaxed_cost_to_go(invalid, goal, config.lambda_m)
+    goal = tuple(touch) if goal is None else goal
+    heuristic = relaxed_cost_to_go(invalid, list(goal), config.lambda_m)
 
     high_or_target = fixed | target
     objects = []
