@@ -19,8 +19,9 @@ from impact.errors import (
     InputError,
     one_line_errors,
 )
-from impact.eval.bench_commands import CONFIG_OPTION
+from impact.eval.bench_commands import CONFIG_OPTION, LAPP_MODEL_OPTION, use_lapp_model
 from impact.eval.bench_commands import register as register_bench
+from impact.lapp.commands import register as register_lapp
 from impact.outputs import output_dir
 from impact.semantics.commands import register as register_semantics
 from impact.study.commands import register as register_study
@@ -40,6 +41,7 @@ register_semantics(app)
 register_bench(app)
 register_study(app)
 register_capture(app)
+register_lapp(app)
 
 out = Console()
 err = Console(stderr=True)
@@ -242,9 +244,11 @@ def plan(
         ),
     ] = False,
     config: Annotated[Path | None, CONFIG_OPTION] = None,
+    lapp_model: Annotated[Path | None, LAPP_MODEL_OPTION] = None,
 ) -> None:
     """Plan and execute one trial in PyBullet and print its metrics; or, with --captures,
     plan from RGB-D images on disk and export the trajectory."""
+    use_lapp_model(lapp_model)
     if captures is not None:
         from impact.capture.commands import plan_captures_command
 

@@ -74,7 +74,7 @@ def test_registry_pairs_every_method_with_a_fitting_planner():
     from impact.eval.methods import GROUPS, METHODS, check_registry
 
     check_registry()
-    assert len(GROUPS["paper"]) == 8 and len(GROUPS["ablation"]) == 3
+    assert len(GROUPS["paper"]) == 9 and len(GROUPS["ablation"]) == 3  # Table I with LAPP
     assert set(GROUPS["all"]) == set(METHODS)
 
 

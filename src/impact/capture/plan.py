@@ -128,6 +128,11 @@ def plan_from_captures(
     chosen = METHODS[method]
     if chosen.replan:
         raise InputError(f"--method {method}: re-planning needs live cameras, not a capture")
+    if chosen.costs is CostSource.INSTRUCTION:
+        raise InputError(
+            f"--method {method}: its instruction is written from a scene file's reference "
+            "costs; plan it on a scene (`impact plan SCENE --method lapp`)"
+        )
     out = output_dir(Path(out))
     sim = sim or SimConfig()
     watch = Stopwatch()

@@ -7,6 +7,7 @@ is not a terminal (CI logs). Standard output gets one summary line per command.
 
 from __future__ import annotations
 
+import os
 import time
 from collections.abc import Callable, Sequence
 from pathlib import Path
@@ -37,6 +38,23 @@ if TYPE_CHECKING:  # the bench modules import the planners: only when a command 
 EXIT_BAD_INPUT, EXIT_INTERRUPTED = 2, 130
 LOG_EVERY_S = 30.0
 F = TypeVar("F", bound=Callable)
+
+# `--lapp-model FILE.npz` of `impact bench` and `impact plan`: the LAPP row's trained model
+LAPP_MODEL_OPTION = typer.Option(
+    "--lapp-model",
+    metavar="FILE.npz",
+    help="the LAPP method's trained model (`impact lapp train`); default: $IMPACT_LAPP_MODEL, "
+    "else the packaged one",
+)
+
+
+def use_lapp_model(path: Path | None) -> None:
+    """Point LAPP (here and in the worker processes) at `path`; one line if it is missing."""
+    if path is None:
+        return
+    from impact.lapp.planner import MODEL_ENV, model_path
+
+    os.environ[MODEL_ENV] = str(model_path(path.resolve()))
 
 
 _one_line_errors = one_line_errors()
@@ -293,12 +311,15 @@ def bench(
         ),
     ] = False,
     config: Annotated[Path | None, CONFIG_OPTION] = None,
+    lapp_model: Annotated[Path | None, LAPP_MODEL_OPTION] = None,
     quiet: Annotated[bool, typer.Option("--quiet", help="plain log lines, no live bar")] = False,
 ) -> None:
     """Run trials (resumable) into DIR/results.sqlite, then write the tables and figures."""
     from impact.eval.bench import BenchSpec, run_bench
     from impact.eval.report import write_report
     from impact.eval.trial_config import load_config
+
+    use_lapp_model(lapp_model)
 
     err = Console(stderr=True)
     spec = BenchSpec(

@@ -19,6 +19,8 @@ class CostSource(StrEnum):
     PROVIDER = "provider"  # the trial's cost provider (a VLM, offline, manual, replay)
     NONE = "none"  # no costs: every non-target object is an obstacle
     ZERO = "zero"  # ablation: every object costs 0, every collision allowed
+    # LAPP: no VLM; a person's instruction, written from the scene file's reference costs
+    INSTRUCTION = "instruction"
 
 
 @dataclass(frozen=True)
@@ -38,6 +40,17 @@ def _astar(name: str, **kw) -> Callable[[], Planner]:
 
 def _sampling(name: str, algorithm: str, **kw) -> Callable[[], Planner]:
     return lambda: SamplingPlanner(SamplingOptions(name, algorithm, **kw))
+
+
+def _lapp() -> Planner:
+    """LAPP with the model it will use named in its options (the bench records them)."""
+    from impact.lapp.planner import LappOptions, LappPlanner, model_digest, model_path
+
+    try:
+        path = model_path()
+    except InputError:  # planning then stops with the line that says how to train one
+        return LappPlanner()
+    return LappPlanner(LappOptions(model=str(path), model_sha256=model_digest(path)))
 
 
 _NODIR = {"map_kind": MapKind.M, "directional": False}
@@ -88,6 +101,13 @@ METHODS: dict[str, Method] = {
             "collision-free OMPL RRT*",
         ),
         Method(
+            "lapp",
+            CostSource.INSTRUCTION,
+            _lapp,
+            "LAPP: OMPL RRT whose validity check is a learned language-conditioned collision "
+            "function (impact[lapp])",
+        ),
+        Method(
             "impact_samecost",
             CostSource.ZERO,
             _astar("impact_samecost"),
@@ -129,6 +149,7 @@ GROUPS: dict[str, tuple[str, ...]] = {
         "rrtstar",
         "astar_nodir",
         "impact",
+        "lapp",
     ),
     "ablation": ("rrt_samecost", "rrtstar_samecost", "impact_samecost"),
 }
@@ -153,8 +174,14 @@ def check_registry() -> None:
             raise AssertionError(f"pair {method}: {counterpart} is not collision-free")
 
 
+# Methods a group names only where they can run (LAPP needs its optional extra and a model).
+NEEDS_EXTRA = frozenset({"lapp"})
+
+
 def resolve_methods(spec: str, option: str = "--methods") -> tuple[str, ...]:
-    """Comma-separated method ids or group names -> method ids, in order, without repeats."""
+    """Comma-separated method ids or group names -> method ids, in order, without repeats.
+    A group leaves out LAPP where it cannot run; naming `lapp` there is an InputError that
+    says what is missing."""
     out: list[str] = []
     for part in (p.strip() for p in spec.split(",")):
         if not part:
@@ -164,6 +191,14 @@ def resolve_methods(spec: str, option: str = "--methods") -> tuple[str, ...]:
             if i not in METHODS:
                 known = ", ".join([*GROUPS, *METHODS])
                 raise InputError(f"{option}: unknown method or group '{i}' (known: {known})")
+            if i in NEEDS_EXTRA:
+                from impact.lapp.planner import unavailable
+
+                why = unavailable()
+                if why and part in GROUPS:
+                    continue
+                if why:
+                    raise InputError(f"{option}: {why}")
             if i not in out:
                 out.append(i)
     if not out:

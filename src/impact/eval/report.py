@@ -95,11 +95,13 @@ PLANNER_NAMES = {
     "rrt_samecost": "RRT",
     "rrtstar_samecost": "RRT*",
     "impact_samecost": "A* (IMPACT)",
+    "lapp": "LAPP",
 }
 CATEGORIES = {
     CostSource.NONE: "Collision-free",
     CostSource.PROVIDER: "Object costs",
     CostSource.ZERO: "Same cost for all",
+    CostSource.INSTRUCTION: "Language instruction",
 }
 REPORT_FILES = (
     "table.md",

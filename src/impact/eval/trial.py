@@ -14,12 +14,13 @@ import numpy as np
 
 from impact.eval.methods import METHODS, CostSource
 from impact.eval.metrics import no_motion_metrics, trial_metrics
-from impact.eval.pipeline import Stopwatch, perceive, trial_streams
+from impact.eval.pipeline import Stopwatch, perceive, reference_costs, trial_streams
 from impact.eval.result import TrialEnd, TrialRequest, TrialResult, error_result
 from impact.planning.monitor import strays
-from impact.planning.types import PlanProblem, Push, ToolPose
+from impact.planning.types import PlanProblem, Push, SceneContext, ToolPose
 from impact.planning.waypoints import plan_waypoints
 from impact.scene.loader import load_scene
+from impact.semantics.rating import scene_labels
 from impact.sim.rollout import ExecutionEnd, Rollout
 from impact.sim.world import Waypoint, World
 
@@ -34,6 +35,8 @@ _ENDS = {ExecutionEnd.STUCK: TrialEnd.STUCK, ExecutionEnd.TIME_LIMIT: TrialEnd.T
 
 def object_costs(request: TrialRequest, source: CostSource, spec, observation):
     """(costs by name, provider label, warnings) for the method's cost source."""
+    if source is CostSource.INSTRUCTION:
+        return reference_costs(spec), "", []
     if source is not CostSource.PROVIDER:
         zero = {o.name: (-1 if o.name == spec.target else 0) for o in spec.objects}
         return zero, "", []
@@ -221,8 +224,14 @@ def _run(request: TrialRequest, files: TrialFiles | None, share) -> TrialResult:
         warnings += list(seen.voxels.warnings)
         start = ToolPose(spec.start[0], spec.start[1], math.radians(spec.start[2]))
         planner = method.make_planner()
+        context = SceneContext(observation.front.rgb, scene_labels(spec))
         problem = PlanProblem(
-            seen.maps, start, config=config.astar, motion=config.motion, budget=config.budget
+            seen.maps,
+            start,
+            config=config.astar,
+            motion=config.motion,
+            budget=config.budget,
+            context=context,
         )
         plan = planner.plan(problem, plan_rng)
         lap("plan")

@@ -130,7 +130,12 @@ def blocked_poses(problem: PlanProblem, forbidden_names, yaw: float) -> np.ndarr
     return blocked
 
 
-def build_grids(problem: PlanProblem, opts: SamplingOptions) -> _Grids:
+def build_grids(
+    problem: PlanProblem, opts: SamplingOptions, blocked: np.ndarray | None = None
+) -> _Grids:
+    """The validity, cost and goal grids of one solve. `blocked`: (nx, ny, nz) bool tool
+    voxels that are invalid, in place of the gripper-and-arm model over the forbidden
+    objects (a learned collision function, `impact.lapp`)."""
     maps = problem.maps
     g = maps.grid
     labels = maps.labels
@@ -140,7 +145,10 @@ def build_grids(problem: PlanProblem, opts: SamplingOptions) -> _Grids:
     is_object = np.isin(labels, object_ids)
     forbidden_names = others if opts.collision_free else list(maps.high_cost_objects)
     forbidden = np.isin(labels, [maps.label_names.index(n) for n in forbidden_names])
-    blocked = blocked_poses(problem, forbidden_names, problem.start.yaw)
+    if blocked is None:
+        blocked = blocked_poses(problem, forbidden_names, problem.start.yaw)
+    else:
+        blocked = blocked.copy()
     k_lo = math.floor(opts.z_range_m[0] / g.cell_m)
     blocked[:, :, :k_lo] = True  # the table top and below
     (kh, ch), (kf, cf) = _gripper_kernels(g.cell_m, problem.start.yaw, problem.gripper)
@@ -284,10 +292,14 @@ class SamplingPlanner:
         self.uses = frozenset({MapKind.V})
         self.allows_contact = not options.collision_free
 
+    def grids(self, problem: PlanProblem) -> _Grids:
+        """Validity, cost and goals of one solve (a subclass may learn its validity)."""
+        return build_grids(problem, self.options)
+
     def plan(self, problem: PlanProblem, rng: np.random.Generator) -> PlanResult:
         t0 = time.perf_counter()
         opts = self.options
-        grids = build_grids(problem, opts)
+        grids = self.grids(problem)
         if len(grids.goals) == 0:
             return PlanResult(
                 self.name,

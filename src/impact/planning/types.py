@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+from collections.abc import Mapping
 from dataclasses import dataclass, field
 from enum import StrEnum
 
@@ -112,6 +113,15 @@ class CostTerms:
 
 
 @dataclass(frozen=True)
+class SceneContext:
+    """What a language-conditioned planner (LAPP) reads besides the maps: the picture its
+    image encoder sees and the words its instruction names objects by."""
+
+    front_rgb: np.ndarray  # (H, W, 3) uint8: the front camera at the start
+    labels: Mapping[str, str]  # object name -> its label ("bag of chips")
+
+
+@dataclass(frozen=True)
 class PlanProblem:
     """What a planner gets: the maps (never the simulator), the start, the gripper, budgets."""
 
@@ -121,6 +131,7 @@ class PlanProblem:
     config: AStarConfig = field(default_factory=AStarConfig)
     motion: MotionConfig = field(default_factory=MotionConfig)
     budget: Budget = field(default_factory=Budget)
+    context: SceneContext | None = None  # only LAPP reads it
 
 
 @dataclass(frozen=True)

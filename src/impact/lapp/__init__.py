@@ -1,0 +1,1 @@
+"""LAPP baseline (Xie et al.): language-conditioned collision function; extra `impact[lapp]`."""
