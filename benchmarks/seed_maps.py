@@ -11,13 +11,24 @@ import numpy as np
 from impact.costmap.maps import CostMaps
 from impact.eval.methods import CostSource
 from impact.eval.pipeline import perceive, reference_costs
+from impact.planning.types import SceneContext
 from impact.scene.loader import load_scene
 from impact.scene.spec import SceneSpec
+from impact.semantics.rating import scene_labels
 from impact.sim.world import World
 
 
+def seed0_context(scene: str) -> SceneContext:
+    """What LAPP reads besides the maps at seed 0: the front picture and the labels."""
+    spec = load_scene(scene)
+    with World.create(spec, seed=0) as world:
+        obs = world.observe()
+    return SceneContext(obs.front.rgb, scene_labels(spec))
+
+
 def seed0_maps(scene: str) -> tuple[SceneSpec, dict[CostSource, CostMaps]]:
-    """The scene and its 1 cm maps per cost source, from the simulated cameras at seed 0."""
+    """The scene and its 1 cm maps per cost source, from the simulated cameras at seed 0
+    (LAPP's instruction source gets the reference costs, as in a trial)."""
     spec = load_scene(scene)
     with World.create(spec, seed=0) as world:
         obs = world.observe()
@@ -28,4 +39,5 @@ def seed0_maps(scene: str) -> tuple[SceneSpec, dict[CostSource, CostMaps]]:
         CostSource.ZERO: perceive(spec, obs, zero, np.random.default_rng(0)).maps,
     }
     maps[CostSource.NONE] = maps[CostSource.ZERO]
+    maps[CostSource.INSTRUCTION] = maps[CostSource.PROVIDER]
     return spec, maps

@@ -289,3 +289,9 @@ def test_a_trial_stopped_at_the_wall_clock_limit_is_a_failure_out_of_the_means(t
     assert row.success_rate == 0.25 and row.reach_rate == 0.25
     assert row.contact_duration == pytest.approx(2.0)  # seeds 0 and 1: the two measured
     assert "1 trial(s) stopped at the wall-clock limit" in (tmp_path / "table.md").read_text()
+
+
+def test_every_category_of_table_one_has_a_colour_in_the_figure():
+    from impact.eval.report import CATEGORIES, CATEGORY_COLOURS
+
+    assert set(CATEGORIES.values()) | {"Other"} <= set(CATEGORY_COLOURS)

@@ -9,6 +9,7 @@ HEIGHT; the label is "touches an object the instruction does not allow".
 from __future__ import annotations
 
 import json
+from dataclasses import replace
 from pathlib import Path
 
 import numpy as np
@@ -43,6 +44,7 @@ SMALL = TrainConfig(
     patience=5,
     batch_size=128,
     learning_rate=3e-3,
+    glimpse=False,  # the synthetic pictures are drawn squares, not the front camera's view
 )
 
 
@@ -292,3 +294,44 @@ def test_train_command_writes_model_and_report(data, tmp_path):
     missing = CliRunner().invoke(app, [str(tmp_path / "none"), "--out", str(out)])
     assert missing.exit_code == 2
     assert missing.output.count("\n") == 1 and "write one with" in missing.output
+
+
+def test_the_glimpse_reads_the_picture_where_the_configuration_projects(data, tmp_path):
+    """The default front camera looks at (0.52, 0, 0.04): that point lands in the middle of
+    the 160x120 thumbnail; a model with a glimpse needs the picture, and keeps its camera
+    through save and load."""
+    from impact.lapp.glimpse import default_front_glimpse
+
+    glimpse = default_front_glimpse()
+    u, v, w = glimpse.projection @ np.array([0.52, 0.0, 0.04, 1.0])
+    assert (u / w, v / w) == pytest.approx((80.0, 60.0), abs=1e-6)
+    picture = np.zeros((120, 160, 3), dtype=np.uint8)
+    tool = np.array([[0.52, 0.0, 0.04, 0.0]])
+    first = glimpse.world_points(tool)[0, 0]
+    assert first == pytest.approx((0.495, -0.09, 0.04))  # a fingertip corner, yaw 0
+    u, v, w = glimpse.projection @ np.append(first, 1.0)
+    picture[int(v // w), int(u // w)] = (255, 0, 255)
+    seen = glimpse(picture, tool).reshape(-1, 3)
+    assert seen[0].tolist() == [0.5, -0.5, 0.5]  # the magenta pixel, in [-0.5, 0.5]
+    model, _ = train(data, seed=3, config=replace(SMALL, glimpse=True, max_epochs=2))
+    image = model.embed_image(picture)
+    configs = np.array([[0.52, 0.0, 0.04, 0.0]])
+    with pytest.raises(ValueError, match="thumbnail"):
+        model.collision_probability(image, np.zeros(384), configs)
+    loaded = CollisionModel.load(model.save(tmp_path / "glimpse.npz"))
+    assert np.array_equal(loaded.glimpse.projection, model.glimpse.projection)
+    assert np.array_equal(
+        loaded.collision_probability(image, np.zeros(384), configs, picture),
+        model.collision_probability(image, np.zeros(384), configs, picture),
+    )
+
+
+def test_the_glimpse_pixels_are_the_projections_of_its_world_points():
+    from impact.lapp.glimpse import default_front_glimpse
+
+    glimpse = default_front_glimpse()
+    rng = np.random.default_rng(5)
+    configs = rng.uniform([0.2, -0.4, 0.02, -3.0], [0.9, 0.4, 0.35, 3.0], size=(200, 4))
+    points = glimpse.world_points(configs)
+    direct = np.concatenate([points, np.ones((*points.shape[:2], 1))], -1) @ glimpse.projection.T
+    np.testing.assert_allclose(glimpse.pixels(configs), direct, rtol=1e-12, atol=1e-9)

@@ -103,6 +103,13 @@ CATEGORIES = {
     CostSource.ZERO: "Same cost for all",
     CostSource.INSTRUCTION: "Language instruction",
 }
+CATEGORY_COLOURS = {  # the bars of success.png, by Table I category
+    "Collision-free": "#9e9e9e",
+    "Object costs": "#1f77b4",
+    "Same cost for all": "#ff7f0e",
+    "Language instruction": "#9467bd",
+    "Other": "#2ca02c",
+}
 REPORT_FILES = (
     "table.md",
     "table.csv",
@@ -531,8 +538,7 @@ def success_figure(rows: Sequence[MethodRow], path: Path) -> Path:
     from matplotlib.figure import Figure
     from matplotlib.patches import Patch
 
-    colours = {"Collision-free": "#9e9e9e", "Object costs": "#1f77b4"}
-    colours |= {"Same cost for all": "#ff7f0e", "Other": "#2ca02c"}
+    colours = CATEGORY_COLOURS
     fig = Figure(figsize=(0.7 * len(rows) + 3.5, 4.0), dpi=120)
     FigureCanvasAgg(fig)
     ax = fig.add_subplot()

@@ -35,6 +35,7 @@ from typing import Any
 import numpy as np
 
 from impact.errors import PATH_CHARS, InputError, literal
+from impact.lapp.glimpse import Glimpse
 
 MODEL_FORMAT = 1
 THUMBNAIL_SHAPE = (120, 160, 3)  # impact.lapp.data.thumbnail: 640x480 RGB averaged 4x4
@@ -125,7 +126,8 @@ class CollisionModel:
     """LAPP's collision function; build with `impact.lapp.train.train` or `CollisionModel.load`.
 
     Head input order: [image embedding (k_i), instruction embedding (k_t), configuration
-    features (ConfigFeatures.size)]."""
+    features (ConfigFeatures.size), the glimpse at the configuration (Glimpse.size, when the
+    model has one)]."""
 
     image: Projection  # (3600,) block-averaged thumbnail -> (k_i,)
     text: Projection  # (384,) sentence embedding -> (k_t,)
@@ -135,13 +137,14 @@ class CollisionModel:
     activation: str  # hidden layers' activation, one of ACTIVATIONS; the output is logistic
     threshold: float = 0.5  # a configuration is valid when its probability is below this
     metadata: dict[str, Any] = field(default_factory=dict)  # training provenance, json-able
+    glimpse: Glimpse | None = None  # the picture at each configuration (`lapp/glimpse.py`)
 
     def __post_init__(self) -> None:
         if self.activation not in ACTIVATIONS:
             raise ValueError(f"activation must be one of {ACTIVATIONS}, got {self.activation!r}")
         if not 0.0 < self.threshold < 1.0:
             raise ValueError(f"threshold must be in (0, 1), got {self.threshold}")
-        widths = self.image_dim + self.text_dim + self.configs.size
+        widths = self.image_dim + self.text_dim + self.configs.size + self.glimpse_dim
         if len(self.weights) != len(self.biases) or self.weights[0].shape[0] != widths:
             raise ValueError(f"the first layer must take {widths} inputs")
         for w, b, nxt in zip(self.weights, self.biases, (*self.weights[1:], None), strict=True):
@@ -158,6 +161,10 @@ class CollisionModel:
     def text_dim(self) -> int:
         return self.text.components.shape[0]
 
+    @property
+    def glimpse_dim(self) -> int:
+        return 0 if self.glimpse is None else self.glimpse.size
+
     def embed_image(self, thumbnail: np.ndarray) -> np.ndarray:
         """uint8 (120, 160, 3) front-camera thumbnail -> (k_i,) float32 image embedding."""
         thumbnail = np.asarray(thumbnail)
@@ -169,12 +176,21 @@ class CollisionModel:
         return self.image(block_average(thumbnail[None]))[0]
 
     def collision_probability(
-        self, image_embedding: np.ndarray, text_embedding: np.ndarray, configs: np.ndarray
+        self,
+        image_embedding: np.ndarray,
+        text_embedding: np.ndarray,
+        configs: np.ndarray,
+        thumbnail: np.ndarray | None = None,
     ) -> np.ndarray:
         """P(the robot touches an object the instruction forbids), (N,) float64 in [0, 1].
 
         image_embedding: (k_i,) from `embed_image`; text_embedding: (384,) from
-        `SentenceEncoder.encode`; configs: (N, 4) [x, y, z m, yaw rad], any N (chunked)."""
+        `SentenceEncoder.encode`; configs: (N, 4) [x, y, z m, yaw rad], any N (chunked);
+        thumbnail: the picture `embed_image` was given, which a model with a glimpse needs."""
+        if self.glimpse is not None and thumbnail is None:
+            raise ValueError(
+                "this model looks at the picture where each configuration is: pass the thumbnail"
+            )
         image_embedding = np.asarray(image_embedding, np.float32).reshape(-1)
         text_embedding = np.asarray(text_embedding, np.float32).reshape(-1)
         configs = np.asarray(configs, np.float32)
@@ -191,7 +207,10 @@ class CollisionModel:
         out = np.empty(configs.shape[0], dtype=np.float64)
         for start in range(0, configs.shape[0], CHUNK):
             rows = configs[start : start + CHUNK]
-            h = self.configs(rows) @ self.weights[0][k:] + first_bias
+            own = self.configs(rows)
+            if self.glimpse is not None:
+                own = np.concatenate([own, self.glimpse(thumbnail, rows)], axis=1)
+            h = own @ self.weights[0][k:] + first_bias
             out[start : start + CHUNK] = self._rest(h)
         return out
 
@@ -240,6 +259,8 @@ class CollisionModel:
             "config_high": self.configs.high,
             "config_frequencies": self.configs.frequencies,
         }
+        if self.glimpse is not None:
+            arrays["glimpse_projection"] = self.glimpse.projection
         for i, (w, b) in enumerate(zip(self.weights, self.biases, strict=True)):
             arrays[f"weight_{i}"], arrays[f"bias_{i}"] = w, b
         return arrays
@@ -273,6 +294,7 @@ class CollisionModel:
                 activation=activation,
                 threshold=threshold,
                 metadata=header,
+                glimpse=_glimpse(arrays),
             )
         except (
             OSError,
@@ -294,6 +316,15 @@ def _projection(arrays: dict[str, np.ndarray], prefix: str) -> Projection:
         components=_f32(arrays[f"{prefix}_components"]),
         scale=_f32(arrays[f"{prefix}_scale"]),
     )
+
+
+def _glimpse(arrays: dict[str, np.ndarray]) -> Glimpse | None:
+    projection = arrays.get("glimpse_projection")
+    if projection is None:
+        return None
+    if projection.shape != (3, 4) or projection.dtype.kind != "f":
+        raise ValueError("glimpse_projection must be a (3, 4) float array")
+    return Glimpse(projection.astype(np.float64))
 
 
 def _f32(a: np.ndarray) -> np.ndarray:

@@ -94,13 +94,14 @@ def learned_blocked(problem: PlanProblem, options: LappOptions) -> np.ndarray:
 
     model = CollisionModel.load(model_path(options.model or None))
     text = SentenceEncoder.load().encode([instruction_for(problem, options.low_cost_max)])[0]
-    image = model.embed_image(thumbnail(problem.context.front_rgb))
+    picture = thumbnail(problem.context.front_rgb)
+    image = model.embed_image(picture)
     g = problem.maps.grid
     nx, ny, nz = g.shape
     idx = np.indices((nx, ny, nz)).reshape(3, -1).T
     centres = np.asarray(g.origin) + (idx + 0.5) * g.cell_m
     configs = np.column_stack([centres, np.full(len(centres), problem.start.yaw)])
-    p = model.collision_probability(image, text, configs.astype(np.float32))
+    p = model.collision_probability(image, text, configs.astype(np.float32), picture)
     return (np.asarray(p) >= model.threshold).reshape(nx, ny, nz)
 
 

@@ -23,6 +23,7 @@ from typing import Any
 import numpy as np
 
 from impact.errors import PATH_CHARS, InputError, literal
+from impact.lapp.glimpse import default_front_glimpse
 from impact.lapp.model import (
     THUMBNAIL_SHAPE,
     CollisionModel,
@@ -53,8 +54,10 @@ class TrainConfig:
     """Everything that shapes a model besides the data; `seed` and the held-out scenes are
     arguments of `train`."""
 
-    max_samples: int | None = 200_000  # training samples kept (seeded subsample); None: all
-    image_components: int = 32  # k_i, PCA components of the thumbnails (<= training views - 1)
+    max_samples: int | None = 600_000  # training samples kept (seeded subsample); None: all
+    # k_i, PCA components of the thumbnails (<= training views - 1); 2 chosen on the
+    # validation scenes of the packaged model's data (docs/architecture.md, "LAPP")
+    image_components: int = 2
     text_components: int = 32  # k_t, PCA components of the instruction embeddings
     fourier_features: int = 32  # F, rows of the random Fourier matrix B
     fourier_scale: float = 1.0  # σ of B's entries, cycles per unit of scaled position
@@ -69,6 +72,7 @@ class TrainConfig:
     validation_share: float = 0.15  # share of the training scene names used to stop early
     balance_classes: bool = False  # weight samples so both labels weigh the same
     threshold: float = 0.5  # valid when P(forbidden contact) < threshold
+    glimpse: bool = True  # give the head the picture at each configuration (lapp/glimpse.py)
 
     def __post_init__(self) -> None:
         if self.max_samples is not None and self.max_samples < 100:
@@ -288,10 +292,20 @@ def train(
         a["configs"][in_train_c], config.fourier_features, config.fourier_scale, rng
     )
 
+    glimpse = default_front_glimpse() if config.glimpse else None
+    glimpse_table = None
+    if glimpse is not None:  # (N, 3 M): each configuration seen in its own view's picture
+        glimpse_table = np.zeros((len(a["configs"]), glimpse.size), dtype=np.float32)
+        for v in range(len(a["images"])):
+            rows = np.flatnonzero(a["config_view"] == v)
+            glimpse_table[rows] = glimpse(a["images"][v], a["configs"][rows])
+
     def features(samples: np.ndarray) -> np.ndarray:
         c, i = a["sample_config"][samples], a["sample_instruction"][samples]
         view = a["config_view"][c]
-        parts = (image_table[view], text_table[i], bank(a["configs"][c]))
+        parts = [image_table[view], text_table[i], bank(a["configs"][c])]
+        if glimpse_table is not None:
+            parts.append(glimpse_table[c])
         return np.concatenate(parts, axis=1, dtype=np.float32)
 
     x_fit, y_fit = features(split["fit"]), a["label"][split["fit"]].astype(np.int64)
@@ -336,6 +350,7 @@ def train(
         biases=tuple(b.astype(np.float32) for b in mlp.intercepts_),
         activation=config.activation,
         threshold=config.threshold,
+        glimpse=glimpse,
     )
     metrics = {
         "train": SplitMetrics.of(head.forward(x_fit), y_fit, config.threshold),

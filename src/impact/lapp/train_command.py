@@ -24,7 +24,7 @@ def train_command(
     ] = None,
     max_samples: Annotated[
         int | None,
-        typer.Option("--max-samples", min=100, help="training samples kept; default 200000"),
+        typer.Option("--max-samples", min=100, help="training samples kept; default 600000"),
     ] = None,
 ) -> None:
     """Train the LAPP collision model; report accuracy, precision and recall on held-out scenes."""
