@@ -4,33 +4,18 @@ from __future__ import annotations
 
 import numpy as np
 import pytest
+from lapp_scenes import TWO_OBJECTS
 
 from impact.scene.loader import load_scene
 from impact.sim.contact_probe import ProbeOptions, touched_objects
 from impact.sim.world import World
 
-TWO_OBJECTS = """\
-name: lapp_probe
-description: A soup can to reach, a sugar box beside the way.
-target: can
-unsafe: [sugar]
-objects:
-  - name: can
-    asset: soup_can
-    xy: [0.65, 0.15]
-    reference_cost: -1
-  - name: sugar
-    asset: sugar_box
-    xy: [0.55, -0.15]
-    reference_cost: 3
-start: [0.40, 0.0, 0]
-"""
 SUGAR_TOP_M = 0.175  # the sugar box's height; the can is 0.101 m tall
 
 
 @pytest.fixture(scope="module")
 def world(tmp_path_factory: pytest.TempPathFactory):
-    path = tmp_path_factory.mktemp("probe") / "lapp_probe.yaml"
+    path = tmp_path_factory.mktemp("probe") / "lapp_two.yaml"
     path.write_text(TWO_OBJECTS)
     with World.create(load_scene(path), seed=0) as w:
         yield w

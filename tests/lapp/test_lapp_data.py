@@ -8,6 +8,7 @@ from pathlib import Path
 import numpy as np
 import pytest
 import typer
+from lapp_scenes import TWO_OBJECTS
 from typer.testing import CliRunner
 
 from impact.errors import InputError
@@ -27,23 +28,6 @@ from impact.lapp.instructions import (
     paper_instruction,
 )
 
-TWO_OBJECTS = """\
-name: lapp_two
-description: A soup can to reach, a sugar box beside the way.
-target: can
-unsafe: [sugar]
-objects:
-  - name: can
-    asset: soup_can
-    label: can of tomato soup
-    xy: [0.65, 0.15]
-    reference_cost: -1
-  - name: sugar
-    asset: sugar_box
-    xy: [0.55, -0.15]
-    reference_cost: 3
-start: [0.40, 0.0, 0]
-"""
 COUNT = 40
 
 
