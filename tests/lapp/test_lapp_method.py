@@ -16,7 +16,6 @@ pytest.importorskip("sklearn")
 pytest.importorskip("safetensors")
 pytest.importorskip("tokenizers")
 
-from conftest import SHORT_REACH
 from impact.errors import InputError
 from impact.eval.methods import METHODS, CostSource, resolve_methods
 from impact.eval.pipeline import perceive, reference_costs, trial_streams
@@ -55,16 +54,16 @@ TINY = TrainConfig(
 
 
 @pytest.fixture(scope="module")
-def model(tmp_path_factory: pytest.TempPathFactory) -> Path:
+def model(tmp_path_factory: pytest.TempPathFactory, short_reach: Path) -> Path:
     """A small model trained on three variants of short_reach (the sponge moved)."""
     folder = tmp_path_factory.mktemp("lapp_method")
     scenes = []
     for k, y in enumerate((-0.25, -0.15, 0.2)):
         path = folder / f"reach_{k}.yaml"
         path.write_text(
-            SHORT_REACH.replace("name: short_reach", f"name: reach_{k}").replace(
-                "xy: [0.62, -0.25]", f"xy: [0.62, {y}]"
-            )
+            short_reach.read_text()
+            .replace("name: short_reach", f"name: reach_{k}")
+            .replace("xy: [0.62, -0.25]", f"xy: [0.62, {y}]")
         )
         scenes.append(str(path))
     write_lapp_data(scenes, LappDataOptions(count=120, seed=0, trials=1), folder / "data")
