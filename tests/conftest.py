@@ -55,3 +55,14 @@ def short_reach(tmp_path_factory: pytest.TempPathFactory) -> Path:
     path = tmp_path_factory.mktemp("short_reach") / "short_reach.yaml"
     path.write_text(SHORT_REACH)
     return path
+
+
+@pytest.fixture(scope="session")
+def descent_off():
+    """The trial config with `AStarConfig.descend_to_target` off: the planner as it was
+    before the checked last descent, for tests whose known answers are its plans (walled_cup
+    pushes its bag of chips, glass_gap has no plan at seed 0); what they test is not it."""
+    from impact.eval.trial_config import TrialConfig
+    from impact.planning.config import AStarConfig
+
+    return TrialConfig(astar=AStarConfig(descend_to_target=False))

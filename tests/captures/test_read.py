@@ -61,4 +61,8 @@ def test_the_shipped_example_reads_and_plans(tmp_path: Path) -> None:
     assert [f.name for f in capture.observation.frames] == ["front", "left"]
     result = plan_from_captures(example, tmp_path, costs="objects")
     assert result.found
-    assert any(p.kind == "push" and p.object == "chips" for p in result.primitives)
+    # the cup is lower than the raised travel height: the plan passes over the bag of chips
+    # at 0.10 m and comes straight down to the cup at the end (the checked last descent)
+    zs = [round(p.z, 3) for p in result.trajectory.points]
+    assert 0.10 in zs and zs[-1] < 0.10
+    assert not any(p.kind == "push" for p in result.primitives)

@@ -19,8 +19,9 @@ METHODS = ("impact", "cf_astar")
 
 
 @pytest.fixture(scope="module")
-def run(tmp_path_factory, short_reach):
-    """glass_gap (no plan for either method: failures) and a short reach (successes)."""
+def run(tmp_path_factory, short_reach, descent_off):
+    """glass_gap (no plan for either method without the checked last descent: failures)
+    and a short reach (successes)."""
     root = tmp_path_factory.mktemp("pictures")
     spec = BenchSpec(
         scenes=("glass_gap", str(short_reach)),
@@ -30,6 +31,7 @@ def run(tmp_path_factory, short_reach):
         out=root / "run",
         videos=True,
         figures=True,
+        config=descent_off,
     )
     summary = run_bench(spec)
     write_report(spec.out)  # as `impact bench` does after the run
@@ -95,7 +97,9 @@ def test_the_report_links_each_failed_trial_to_its_figure(run):
 
 def test_pictures_are_not_in_the_config_hash_and_a_rerun_does_not_redo_trials(run):
     spec, _, _ = run
-    plain = BenchSpec(scenes=spec.scenes, methods=spec.methods, trials=1, out=spec.out)
+    plain = BenchSpec(
+        scenes=spec.scenes, methods=spec.methods, trials=1, out=spec.out, config=spec.config
+    )
     assert [t.key for t in plan_trials(plain)] == [t.key for t in plan_trials(spec)]
     videos = {p: p.stat().st_mtime_ns for p in (spec.out / "videos").rglob("*.mp4")}
     again = run_bench(spec)

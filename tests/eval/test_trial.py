@@ -24,12 +24,13 @@ def test_a_trial_that_raises_becomes_an_error_record():
     assert "no_such_scene" in result.error and "\n" not in result.error
 
 
-def test_closed_loop_observes_again_after_its_push_and_goes_on():
-    """walled_cup's plan pushes the bag of chips once. In closed loop the trial stops after
-    that push, backs off, observes, and (the bag landing where predicted) goes on with the
-    same plan: the executed primitives are the open-loop plan's, nothing is re-planned, and
-    the same seed gives the same trial."""
-    request = TrialRequest(scene="walled_cup", method="impact_replan", seed=0)
+def test_closed_loop_observes_again_after_its_push_and_goes_on(descent_off):
+    """walled_cup's plan (without the checked last descent, which flies over the bag)
+    pushes the bag of chips once. In closed loop the trial stops after that push, backs
+    off, observes, and (the bag landing where predicted) goes on with the same plan: the
+    executed primitives are the open-loop plan's, nothing is re-planned, and the same seed
+    gives the same trial."""
+    request = TrialRequest(scene="walled_cup", method="impact_replan", seed=0, config=descent_off)
     a = run_trial(request)
     assert a.error is None and a.status == "found"
     kinds = [p["kind"] for p in a.primitives]
@@ -38,7 +39,9 @@ def test_closed_loop_observes_again_after_its_push_and_goes_on():
     assert a.stage_times_s["replan_perception"] > 0
     assert a.ended is TrialEnd.REACHED and a.reach_target
     assert not any("re-planned" in w for w in a.warnings)
-    open_loop = run_trial(TrialRequest(scene="walled_cup", method="impact", seed=0))
+    open_loop = run_trial(
+        TrialRequest(scene="walled_cup", method="impact", seed=0, config=descent_off)
+    )
     assert a.primitives == open_loop.primitives
     b = run_trial(request)
     assert a.model_dump(exclude=TIMING) == b.model_dump(exclude=TIMING)

@@ -34,11 +34,12 @@ def frames_of(path) -> tuple[int, tuple[int, int]]:
     [("short_reach", "cf_astar"), ("walled_cup", "impact")],  # walled_cup: a push
 )
 def test_a_recorded_trial_has_the_same_metrics_and_writes_its_video_and_figure(
-    tmp_path, scene, method, short_reach
+    tmp_path, scene, method, short_reach, descent_off
 ):
+    config = descent_off  # walled_cup's plan then pushes the bag of chips
     if scene == "short_reach":
         scene = str(short_reach)
-    request = TrialRequest(scene=scene, method=method, seed=1)
+    request = TrialRequest(scene=scene, method=method, seed=1, config=config)
     plain = run_trial(request)
     files = TrialFiles(tmp_path / "t.mp4", tmp_path / "t.png", video_size=SIZE)
     pictured = run_trial(request, files)
@@ -53,9 +54,10 @@ def test_a_recorded_trial_has_the_same_metrics_and_writes_its_video_and_figure(
         assert plain.touched and any(p["kind"] == "push" for p in plain.primitives)
 
 
-def test_a_trial_without_a_plan_gets_a_one_frame_video_and_its_figure(tmp_path):
+def test_a_trial_without_a_plan_gets_a_one_frame_video_and_its_figure(tmp_path, descent_off):
     files = TrialFiles(tmp_path / "t.mp4", tmp_path / "t.png", video_size=SIZE)
-    result = run_trial(TrialRequest(scene="glass_gap", method="cf_astar", seed=0), files)
+    request = TrialRequest(scene="glass_gap", method="cf_astar", seed=0, config=descent_off)
+    result = run_trial(request, files)
     assert result.ended is TrialEnd.NO_PLAN and result.execution_duration_s == 0
     assert frames_of(files.video) == (1, SIZE)
     with Image.open(files.figure) as figure:
