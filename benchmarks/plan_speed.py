@@ -14,7 +14,7 @@ import statistics
 import sys
 
 import numpy as np
-from seed_maps import seed0_context, seed0_maps
+from seed_maps import seed0_maps
 
 from impact.eval.methods import METHODS, CostSource, resolve_methods
 from impact.eval.provenance import provenance
@@ -32,8 +32,7 @@ def main() -> int:
     methods = resolve_methods(args.methods)
     records = []
     for name in args.scenes.split(","):
-        spec, maps = seed0_maps(name)
-        context = seed0_context(name) if "lapp" in methods else None
+        spec, maps, context = seed0_maps(name)
         start = ToolPose(spec.start[0], spec.start[1], np.radians(spec.start[2]))
         jobs = [(m, METHODS[m].make_planner(), METHODS[m].costs) for m in methods]
         jobs.append(

@@ -18,17 +18,12 @@ from impact.semantics.rating import scene_labels
 from impact.sim.world import World
 
 
-def seed0_context(scene: str) -> SceneContext:
-    """What LAPP reads besides the maps at seed 0: the front picture and the labels."""
-    spec = load_scene(scene)
-    with World.create(spec, seed=0) as world:
-        obs = world.observe()
-    return SceneContext(obs.front.rgb, scene_labels(spec))
-
-
-def seed0_maps(scene: str) -> tuple[SceneSpec, dict[CostSource, CostMaps]]:
-    """The scene and its 1 cm maps per cost source, from the simulated cameras at seed 0
-    (LAPP's instruction source gets the reference costs, as in a trial)."""
+def seed0_maps(
+    scene: str,
+) -> tuple[SceneSpec, dict[CostSource, CostMaps], SceneContext]:
+    """The scene, its 1 cm maps per cost source from the simulated cameras at seed 0 (LAPP's
+    instruction source gets the reference costs, as in a trial) and what LAPP reads besides
+    the maps (the front picture, the labels)."""
     spec = load_scene(scene)
     with World.create(spec, seed=0) as world:
         obs = world.observe()
@@ -40,4 +35,4 @@ def seed0_maps(scene: str) -> tuple[SceneSpec, dict[CostSource, CostMaps]]:
     }
     maps[CostSource.NONE] = maps[CostSource.ZERO]
     maps[CostSource.INSTRUCTION] = maps[CostSource.PROVIDER]
-    return spec, maps
+    return spec, maps, SceneContext(obs.front.rgb, scene_labels(spec))

@@ -37,7 +37,7 @@ def main() -> int:
     counts: dict[str, collections.Counter] = {m: collections.Counter() for m in methods}
     refused = accepted = 0
     for name in args.scenes.split(","):
-        spec, maps = seed0_maps(name)
+        spec, maps, _ = seed0_maps(name)
         for x in XS:
             for y in YS:
                 for yaw in YAWS:

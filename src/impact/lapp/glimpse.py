@@ -20,11 +20,17 @@ import numpy as np
 THUMBNAIL_SCALE = 0.25  # thumbnail pixels per camera pixel (impact.lapp.data.thumbnail, 4x4)
 
 
-def _hand_points() -> np.ndarray:
-    """(M_h, 3) tool-frame points [m]: the fingers and the hand's box (x across the hand,
-    y along the finger opening, z up from the tool centre)."""
-    xs, ys, zs = (-0.025, 0.025), (-0.09, -0.03, 0.03, 0.09), (0.0, 0.05, 0.10)
-    return np.array([(x, y, z) for z in zs for y in ys for x in xs], dtype=np.float64)
+# The fingers and the hand's box in the tool frame [m]: x across the hand, y along the finger
+# opening, z up from the tool centre; (M_h, 3).
+HAND_POINTS = np.array(
+    [
+        (x, y, z)
+        for z in (0.0, 0.05, 0.10)
+        for y in (-0.09, -0.03, 0.03, 0.09)
+        for x in (-0.025, 0.025)
+    ],
+    dtype=np.float64,
+)
 
 
 # The arm over and behind the tool: (distance back toward the base [m], height above the
@@ -49,7 +55,7 @@ class Glimpse:
 
     @property
     def points(self) -> int:
-        return len(_hand_points()) + len(ARM_POINTS)
+        return len(HAND_POINTS) + len(ARM_POINTS)
 
     @property
     def size(self) -> int:
@@ -58,7 +64,7 @@ class Glimpse:
     def world_points(self, configs: np.ndarray) -> np.ndarray:
         """(N, 4) [x, y, z m, yaw rad] -> (N, M, 3) world points [m]."""
         c = np.asarray(configs, dtype=np.float64)
-        hand = _hand_points()
+        hand = HAND_POINTS
         cos, sin = np.cos(c[:, 3])[:, None], np.sin(c[:, 3])[:, None]
         hx = c[:, None, 0] + cos * hand[None, :, 0] - sin * hand[None, :, 1]
         hy = c[:, None, 1] + sin * hand[None, :, 0] + cos * hand[None, :, 1]
@@ -80,7 +86,7 @@ class Glimpse:
         plus cos/sin-weighted images of its offset (a tenth of the time, the same pixels)."""
         c = np.asarray(configs, dtype=np.float64)
         p3, p4 = self.projection[:, :3], self.projection[:, 3]
-        hand = _hand_points()
+        hand = HAND_POINTS
         along_cos = hand[:, 0:1] * p3[:, 0] + hand[:, 1:2] * p3[:, 1]  # (M_h, 3)
         along_sin = hand[:, 0:1] * p3[:, 1] - hand[:, 1:2] * p3[:, 0]
         lift = hand[:, 2:3] * p3[:, 2]
