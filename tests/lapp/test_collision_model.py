@@ -44,7 +44,7 @@ SMALL = TrainConfig(
     patience=5,
     batch_size=128,
     learning_rate=3e-3,
-    glimpse=False,  # the synthetic pictures are drawn squares, not the front camera's view
+    glimpse_cameras=0,  # the synthetic pictures are drawn squares, not the cameras' views
 )
 
 
@@ -117,7 +117,7 @@ def write_two_object_data(folder: Path, scenes: int = 6, views: int = 4, per_vie
     folder.mkdir(parents=True, exist_ok=True)
     np.savez_compressed(
         folder / "lapp_data.npz",
-        images=np.array(images, np.uint8),
+        images=np.array(images, np.uint8)[:, None],  # one camera: the front
         view_seed=np.array(view_seed, np.int32),
         instructions=np.array(instructions),
         instruction_view=np.array(instruction_view, np.int32),
@@ -129,8 +129,9 @@ def write_two_object_data(folder: Path, scenes: int = 6, views: int = 4, per_vie
         label=np.array(label, np.uint8),
     )
     meta = {
-        "format": 1,
+        "format": 2,
         "revision": "synthetic",
+        "cameras": ["front"],
         "seed": 7,
         "count": per_view,
         "scenes": sorted({v["scene"] for v in meta_views}),
@@ -174,7 +175,7 @@ def test_forbidding_the_box_makes_a_box_contact_invalid(trained, data):
     scene = report.holdout_scenes[0]
     view = json.loads((data / "meta.json").read_text())["views"]
     v = next(i for i, x in enumerate(view) if x["scene"] == scene)
-    image = model.embed_image(arrays["images"][v])
+    image = model.embed_image(arrays["images"][v, 0])
     box_ok, nothing, mug_ok = SentenceEncoder.load().encode([BOX_OK, NOTHING, MUG_OK])
     x, y = CENTRES["box"]
     on_box = np.array([[x, y, 0.05, 0.0], [x + 0.02, y - 0.02, 0.03, 1.0]])
@@ -283,9 +284,8 @@ def test_train_command_writes_model_and_report(data, tmp_path):
     app = typer.Typer()
     app.command()(train_command)
     out = tmp_path / "lapp.npz"
-    result = CliRunner().invoke(
-        app, [str(data), "--out", str(out), "--holdout", "two_objects_0", "--max-samples", "3000"]
-    )
+    options = ["--holdout", "two_objects_0", "--max-samples", "3000", "--glimpse-cameras", "0"]
+    result = CliRunner().invoke(app, [str(data), "--out", str(out), *options])
     assert result.exit_code == 0, result.output
     assert "held-out scenes two_objects_0" in result.output
     report = json.loads(out.with_suffix(".json").read_text())
@@ -300,38 +300,61 @@ def test_the_glimpse_reads_the_picture_where_the_configuration_projects(data, tm
     """The default front camera looks at (0.52, 0, 0.04): that point lands in the middle of
     the 160x120 thumbnail; a model with a glimpse needs the picture, and keeps its camera
     through save and load."""
-    from impact.lapp.glimpse import default_front_glimpse
+    from impact.lapp.glimpse import default_glimpse
 
-    glimpse = default_front_glimpse()
-    u, v, w = glimpse.projection @ np.array([0.52, 0.0, 0.04, 1.0])
+    glimpse = default_glimpse(1)
+    u, v, w = glimpse.projections[0] @ np.array([0.52, 0.0, 0.04, 1.0])
     assert (u / w, v / w) == pytest.approx((80.0, 60.0), abs=1e-6)
     picture = np.zeros((120, 160, 3), dtype=np.uint8)
     tool = np.array([[0.52, 0.0, 0.04, 0.0]])
     first = glimpse.world_points(tool)[0, 0]
     assert first == pytest.approx((0.495, -0.09, 0.04))  # a fingertip corner, yaw 0
-    u, v, w = glimpse.projection @ np.append(first, 1.0)
+    u, v, w = glimpse.projections[0] @ np.append(first, 1.0)
     picture[int(v // w), int(u // w)] = (255, 0, 255)
     seen = glimpse(picture, tool).reshape(-1, 3)
     assert seen[0].tolist() == [0.5, -0.5, 0.5]  # the magenta pixel, in [-0.5, 0.5]
-    model, _ = train(data, seed=3, config=replace(SMALL, glimpse=True, max_epochs=2))
+    model, _ = train(data, seed=3, config=replace(SMALL, glimpse_cameras=1, max_epochs=2))
     image = model.embed_image(picture)
     configs = np.array([[0.52, 0.0, 0.04, 0.0]])
-    with pytest.raises(ValueError, match="thumbnail"):
+    with pytest.raises(ValueError, match="thumbnails"):
         model.collision_probability(image, np.zeros(384), configs)
     loaded = CollisionModel.load(model.save(tmp_path / "glimpse.npz"))
-    assert np.array_equal(loaded.glimpse.projection, model.glimpse.projection)
+    assert np.array_equal(loaded.glimpse.projections, model.glimpse.projections)
     assert np.array_equal(
         loaded.collision_probability(image, np.zeros(384), configs, picture),
         model.collision_probability(image, np.zeros(384), configs, picture),
     )
+    with pytest.raises(InputError, match="cameras"):  # the data has the front camera only
+        train(data, seed=3, config=replace(SMALL, glimpse_cameras=2, max_epochs=1))
+
+
+def test_each_camera_of_the_glimpse_reads_its_own_picture():
+    """Three cameras: a fingertip corner marked in the left camera's picture only shows in
+    the left camera's block of the glimpse, at that point; fewer pictures than cameras is
+    an error."""
+    from impact.lapp.glimpse import default_glimpse
+
+    glimpse = default_glimpse()
+    assert glimpse.cameras == 3 and glimpse.size == 3 * 3 * glimpse.points
+    tool = np.array([[0.52, 0.0, 0.04, 0.0]])
+    pictures = np.zeros((3, 120, 160, 3), dtype=np.uint8)
+    u, v, w = glimpse.projections[1] @ np.append(glimpse.world_points(tool)[0, 0], 1.0)
+    pictures[1, int(v // w), int(u // w)] = (255, 255, 255)
+    seen = glimpse(pictures, tool).reshape(3, glimpse.points, 3)
+    assert seen[1, 0].tolist() == [0.5, 0.5, 0.5]
+    assert (seen[0] == -0.5).all() and (seen[2] == -0.5).all()  # black, inside both pictures
+    with pytest.raises(ValueError, match="3 camera"):
+        glimpse(pictures[:2], tool)
 
 
 def test_the_glimpse_pixels_are_the_projections_of_its_world_points():
-    from impact.lapp.glimpse import default_front_glimpse
+    from impact.lapp.glimpse import default_glimpse
 
-    glimpse = default_front_glimpse()
+    glimpse = default_glimpse()
     rng = np.random.default_rng(5)
     configs = rng.uniform([0.2, -0.4, 0.02, -3.0], [0.9, 0.4, 0.35, 3.0], size=(200, 4))
     points = glimpse.world_points(configs)
-    direct = np.concatenate([points, np.ones((*points.shape[:2], 1))], -1) @ glimpse.projection.T
-    np.testing.assert_allclose(glimpse.pixels(configs), direct, rtol=1e-12, atol=1e-9)
+    homogeneous = np.concatenate([points, np.ones((*points.shape[:2], 1))], -1)
+    for camera in range(glimpse.cameras):
+        direct = homogeneous @ glimpse.projections[camera].T
+        np.testing.assert_allclose(glimpse.pixels(configs, camera), direct, rtol=1e-12, atol=1e-9)

@@ -106,7 +106,8 @@ def test_file_obeys_the_contract(written: Path):
     for key, dtype in dtypes.items():
         assert arrays[key].dtype == dtype, key
     assert arrays["instructions"].dtype.kind == "U"
-    assert arrays["images"].shape == (v, 120, 160, 3) and v == 2
+    assert arrays["images"].shape == (v, 3, 120, 160, 3) and v == 2  # front, left, right
+    assert meta["cameras"] == ["front", "left", "right"]
     assert arrays["configs"].shape == (n, 4) and n == 2 * COUNT
     assert arrays["view_seed"].tolist() == [0, 1]
     assert len(arrays["instruction_view"]) == i and len(meta["instructions"]) == i
@@ -119,7 +120,7 @@ def test_file_obeys_the_contract(written: Path):
     view_of_instruction = arrays["instruction_view"][arrays["sample_instruction"]]
     assert (view_of_config == view_of_instruction).all()
     assert set(np.unique(arrays["label"]).tolist()) == {0, 1}
-    assert meta["format"] == 1 and meta["seed"] == 7 and meta["count"] == COUNT
+    assert meta["format"] == 2 and meta["seed"] == 7 and meta["count"] == COUNT
     assert meta["threshold"] == 5 and len(meta["views"]) == v
     view = meta["views"][0]
     assert view["target"] == "can" and sorted(view["objects"]) == ["can", "sugar"]

@@ -78,7 +78,7 @@ def _problem(scene: Path) -> PlanProblem:
         observation = world.observe()
     seen = perceive(spec, observation, reference_costs(spec), push_rng)
     start = ToolPose(spec.start[0], spec.start[1], math.radians(spec.start[2]))
-    context = SceneContext(observation.front.rgb, scene_labels(spec))
+    context = SceneContext(tuple(f.rgb for f in observation.frames), scene_labels(spec))
     return PlanProblem(seen.maps, start, context=context)
 
 

@@ -4,9 +4,11 @@ LAPP (Xie et al., "Language-Conditioned Path Planning") learns a collision funct
 image embedding of the scene, a text embedding of an instruction and a robot configuration:
 1 when the robot at that configuration touches an object the instruction does not allow.
 One view per (scene, trial seed): the jittered world a trial builds
-(`World.create(spec, seed)`), its front-camera picture, N tool configurations labelled by the
-simulator's contact test (`impact.sim.contact_probe`) and a few instructions. The files
-follow the shared contract (/tmp/h/lapp_format.md; `lapp_data.npz` and `meta.json`).
+(`World.create(spec, seed)`), its cameras' pictures (front first), N tool configurations
+labelled by the simulator's contact test (`impact.sim.contact_probe`) and a few
+instructions. The files: `lapp_data.npz` (the arrays of `dataset_arrays`, named, typed and
+shaped as `impact.lapp.train.ARRAYS` checks) and `meta.json` (`dataset_meta`); the format
+is in docs/architecture.md, "The LAPP baseline".
 """
 
 from __future__ import annotations
@@ -29,7 +31,7 @@ from impact.scene.assets import get_asset
 from impact.scene.placement import Placement
 from impact.scene.spec import SceneSpec
 
-FORMAT = 1  # meta.json "format"
+FORMAT = 2  # meta.json "format" (2: every camera's thumbnail, not the front's only)
 DATA_FILE, META_FILE = "lapp_data.npz", "meta.json"
 THUMBNAIL_HEIGHT = 120  # pixels: 480-row camera pictures are block-averaged 4 x 4
 MAX_OBJECTS = 64  # bits of `config_touch` (uint64)
@@ -85,7 +87,8 @@ class ViewInstruction:
 class LappView:
     """One (scene, trial seed) with its labelled configurations.
 
-    image: (120, 160, 3) uint8 thumbnail of the front camera. configs: (N, 4) float32 tool
+    images: (C, 120, 160, 3) uint8 thumbnails of the cameras, front first (SimConfig's
+    order; `cameras` names them). configs: (N, 4) float32 tool
     centre x, y, z [m] (world frame, z above the table top) and yaw [rad]. touch: (N,) uint64,
     bit k set when the robot touches objects[k].
     """
@@ -96,7 +99,8 @@ class LappView:
     objects: tuple[str, ...]
     labels: dict[str, str]
     costs: dict[str, int]
-    image: np.ndarray
+    cameras: tuple[str, ...]
+    images: np.ndarray
     configs: np.ndarray
     touch: np.ndarray
     instructions: tuple[ViewInstruction, ...]
@@ -233,7 +237,7 @@ def build_view(
     spec: SceneSpec, scene_index: int, trial_seed: int, options: LappDataOptions
 ) -> LappView:
     """The view of one trial: the world `World.create(spec, seed=trial_seed)` builds, its
-    front picture, `options.count` labelled configurations and the instructions, all drawn
+    pictures, `options.count` labelled configurations and the instructions, all drawn
     from `default_rng([options.seed, scene_index, trial_seed])`."""
     from impact.sim.contact_probe import touched_objects
     from impact.sim.world import World
@@ -243,7 +247,8 @@ def build_view(
     rng = np.random.default_rng([options.seed, scene_index, trial_seed])
     labels = {o.name: spec.label_of(o.name, get_asset(o.asset).label) for o in spec.objects}
     with World.create(spec, seed=trial_seed) as world:
-        image = thumbnail(world.observe().front.rgb)
+        frames = world.observe().frames
+        images = np.stack([thumbnail(f.rgb) for f in frames])
         objects = world.object_names
         configs = sample_configs(spec, world.placements, options.count, rng, options)
         touched = touched_objects(world, configs.astype(float))
@@ -256,7 +261,8 @@ def build_view(
         objects=objects,
         labels={n: labels[n] for n in objects},
         costs={n: spec.object(n).reference_cost for n in objects},
-        image=image,
+        cameras=tuple(f.name for f in frames),
+        images=images,
         configs=configs,
         touch=touch,
         instructions=view_instructions(spec, labels, rng, options.threshold),
@@ -295,7 +301,7 @@ def dataset_arrays(views: Sequence[LappView]) -> dict[str, np.ndarray]:
             label.append(view.labels_under(instruction))
         first_config += n
     return {
-        "images": np.stack([view.image for view in views]).astype(np.uint8),
+        "images": np.stack([view.images for view in views]).astype(np.uint8),
         "view_seed": np.array([view.seed for view in views], dtype=np.int32),
         "instructions": np.array(texts, dtype=np.str_),
         "instruction_view": np.array(instruction_view, dtype=np.int32),
@@ -324,6 +330,7 @@ def dataset_meta(
         "scenes": list(sources),
         "templates": list(TEMPLATES),
         "threshold": options.threshold,
+        "cameras": list(views[0].cameras) if views else [],  # the order of each view's images
         "views": [
             {
                 "scene": view.scene,

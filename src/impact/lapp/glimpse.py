@@ -1,14 +1,16 @@
-"""What the front camera sees where the robot would be: the colours of the thumbnail at the
-projections of fixed points on the hand and the arm at a tool configuration.
+"""What the cameras see where the robot would be: the colours of each camera's thumbnail at
+the projections of fixed points on the hand and the arm at a tool configuration.
 
 A global image code (`model.Projection`) says which scene this is, not where its objects
 stand, and a few dozen training layouts are too few for a head to learn the second from the
-first. The glimpse gives the head the image *at* the configuration: points on the hand's box
-and fingers (in the tool frame, turned with the yaw) and on the arm above and behind the tool
-(toward the base, as the executor's posture holds it), projected with the front camera's
-calibration into the thumbnail. It is part of the image encoder (the documented departure
-from LAPP's CLIP embedding, docs/architecture.md) and reads nothing but the picture and the
-camera's calibration; what it sees in front of an object is not told apart from the object.
+first. The glimpse gives the head the pictures *at* the configuration: points on the hand's
+box and fingers (in the tool frame, turned with the yaw) and on the arm above and behind the
+tool (toward the base, as the executor's posture holds it), projected with each camera's
+calibration into its thumbnail. One camera cannot tell a point in front of an object from a
+point on it; the front and the two side cameras together can, as a visual hull does: a point
+is likely inside an object when every camera sees an object's colour there. It is part of
+the image encoder (the documented departure from LAPP's CLIP embedding,
+docs/architecture.md) and reads nothing but the pictures and the cameras' calibrations.
 """
 
 from __future__ import annotations
@@ -38,7 +40,7 @@ HAND_POINTS = np.array(
 ARM_POINTS = ((0.0, 0.20), (0.08, 0.26), (0.16, 0.32))
 
 
-def front_projection(intrinsics: np.ndarray, world_from_camera: np.ndarray) -> np.ndarray:
+def camera_projection(intrinsics: np.ndarray, world_from_camera: np.ndarray) -> np.ndarray:
     """(3, 4) thumbnail-pixel projection of world points [m] for a camera with 3x3
     `intrinsics` (camera pixels) and 4x4 `world_from_camera` (OpenCV axes)."""
     scale = np.diag([THUMBNAIL_SCALE, THUMBNAIL_SCALE, 1.0])
@@ -48,10 +50,23 @@ def front_projection(intrinsics: np.ndarray, world_from_camera: np.ndarray) -> n
 
 @dataclass(frozen=True)
 class Glimpse:
-    """Tool configurations (N, 4) and a thumbnail -> (N, 3 M) colours in [-0.5, 0.5] at M
-    points (zeros where a point falls outside the picture)."""
+    """Tool configurations (N, 4) and one thumbnail per camera -> (N, C * 3 M) colours in
+    [-0.5, 0.5] at M points in each of C cameras (zeros where a point falls outside a
+    picture), camera by camera in the order of `projections`."""
 
-    projection: np.ndarray  # (3, 4) float64: world [m] -> homogeneous thumbnail pixels
+    projections: np.ndarray  # (C, 3, 4) float64: world [m] -> homogeneous thumbnail pixels
+
+    def __post_init__(self) -> None:
+        p = np.asarray(self.projections, dtype=np.float64)
+        if p.ndim == 2:  # one camera
+            p = p[None]
+        if p.ndim != 3 or p.shape[1:] != (3, 4) or len(p) < 1:
+            raise ValueError(f"glimpse projections must be (C, 3, 4), got {p.shape}")
+        object.__setattr__(self, "projections", p)
+
+    @property
+    def cameras(self) -> int:
+        return len(self.projections)
 
     @property
     def points(self) -> int:
@@ -59,7 +74,7 @@ class Glimpse:
 
     @property
     def size(self) -> int:
-        return 3 * self.points
+        return self.cameras * 3 * self.points
 
     def world_points(self, configs: np.ndarray) -> np.ndarray:
         """(N, 4) [x, y, z m, yaw rad] -> (N, M, 3) world points [m]."""
@@ -80,43 +95,82 @@ class Glimpse:
         zs = np.concatenate([hz, az], axis=1)
         return np.stack([xs, ys, zs], axis=-1)
 
-    def pixels(self, configs: np.ndarray) -> np.ndarray:
-        """(N, 4) -> (N, M, 3) homogeneous thumbnail pixels of `world_points`, computed
-        without them: the projection is linear, so each point's image is the tool centre's
-        plus cos/sin-weighted images of its offset (a tenth of the time, the same pixels)."""
+    def pixels(self, configs: np.ndarray, camera: int = 0) -> np.ndarray:
+        """(N, 4) -> (N, M, 3) homogeneous thumbnail pixels of `world_points` in one camera."""
+        return np.stack(self._uvw(configs, camera), axis=-1)
+
+    def _uvw(self, configs: np.ndarray, camera: int, dtype=np.float64) -> tuple[np.ndarray, ...]:
+        """Homogeneous pixel coordinates u, v, w, each (N, M), without the world points: the
+        projection is linear, so the images of every point are one matrix product of
+        [cos yaw, sin yaw, cos bearing, sin bearing, x, y, z, 1] (`_terms`)."""
         c = np.asarray(configs, dtype=np.float64)
-        p3, p4 = self.projection[:, :3], self.projection[:, 3]
-        hand = HAND_POINTS
-        along_cos = hand[:, 0:1] * p3[:, 0] + hand[:, 1:2] * p3[:, 1]  # (M_h, 3)
-        along_sin = hand[:, 0:1] * p3[:, 1] - hand[:, 1:2] * p3[:, 0]
-        lift = hand[:, 2:3] * p3[:, 2]
-        back = np.array([d for d, _ in ARM_POINTS])[:, None]
-        up = np.array([h for _, h in ARM_POINTS])[:, None]
-        centre = (c[:, :3] @ p3.T + p4)[:, None]  # (N, 1, 3)
-        yaw, bearing = c[:, 3, None, None], np.arctan2(c[:, 1], c[:, 0])[:, None, None]
-        hand_px = centre + np.cos(yaw) * along_cos + np.sin(yaw) * along_sin + lift
-        arm_px = centre - np.cos(bearing) * (back * p3[:, 0]) - np.sin(bearing) * (back * p3[:, 1])
-        return np.concatenate([hand_px, arm_px + up * p3[:, 2]], axis=1)
+        bearing = np.arctan2(c[:, 1], c[:, 0])
+        trig = [np.cos(c[:, 3]), np.sin(c[:, 3]), np.cos(bearing), np.sin(bearing)]
+        features = np.column_stack([*trig, c[:, :3], np.ones(len(c))]).astype(dtype)
+        uvw = features @ self._terms(camera).astype(dtype)
+        m = self.points
+        return uvw[:, :m], uvw[:, m : 2 * m], uvw[:, 2 * m :]
 
-    def __call__(self, thumbnail: np.ndarray, configs: np.ndarray) -> np.ndarray:
-        """thumbnail: (H, W, 3) uint8; configs (N, 4) -> (N, 3 M) float32."""
+    def _terms(self, camera: int) -> np.ndarray:
+        """(8, 3 M): rows cos yaw, sin yaw, cos bearing, sin bearing, x, y, z, 1; columns u
+        of every point (hand, then arm), then v, then w. A hand point (a, b, h) of the tool
+        frame sits at (x + a cos yaw - b sin yaw, y + a sin yaw + b cos yaw, z + h); an arm
+        point (back, up) at (x - back cos bearing, y - back sin bearing, z + up)."""
+        p3, p4 = self.projections[camera][:, :3], self.projections[camera][:, 3]
+        a, b, h = HAND_POINTS[:, 0], HAND_POINTS[:, 1], HAND_POINTS[:, 2]
+        back = np.array([d for d, _ in ARM_POINTS])
+        up = np.array([u for _, u in ARM_POINTS])
+        zh, za = np.zeros(len(a)), np.zeros(len(back))
+        columns = []
+        for k in range(3):  # u, v, w
+            hand = [a * p3[k, 0] + b * p3[k, 1], a * p3[k, 1] - b * p3[k, 0], zh, zh]
+            arm = [za, za, -back * p3[k, 0], -back * p3[k, 1]]
+            hand += [zh + p3[k, j] for j in range(3)] + [h * p3[k, 2] + p4[k]]
+            arm += [za + p3[k, j] for j in range(3)] + [up * p3[k, 2] + p4[k]]
+            columns.append(np.concatenate([np.array(hand), np.array(arm)], axis=1))
+        return np.concatenate(columns, axis=1)
+
+    def __call__(self, thumbnails: np.ndarray, configs: np.ndarray) -> np.ndarray:
+        """thumbnails: (C', H, W, 3) uint8 with C' >= C, camera by camera as `projections`
+        (the first C are read), or one (H, W, 3) for a one-camera glimpse; configs (N, 4)
+        -> (N, C * 3 M) float32."""
+        pictures = np.asarray(thumbnails)
+        if pictures.ndim == 3:
+            pictures = pictures[None]
+        if pictures.ndim != 4 or len(pictures) < self.cameras:
+            raise ValueError(
+                f"this glimpse reads {self.cameras} camera picture(s), got {pictures.shape}"
+            )
+        n, m = len(configs), self.points
+        out = np.empty((n, self.cameras, m, 3), dtype=np.float32)
+        for k in range(self.cameras):
+            out[:, k] = self._colours(pictures[k], configs, k)
+        return out.reshape(n, self.size)
+
+    def _colours(self, thumbnail: np.ndarray, configs: np.ndarray, camera: int) -> np.ndarray:
+        """(N, M, 3) float32 colours of one camera's thumbnail at the points' pixels: one
+        gather from the picture's colours with a zero row appended for points outside it."""
         h, w = thumbnail.shape[:2]
-        homogeneous = self.pixels(configs)
-        n, m = homogeneous.shape[:2]
-        depth = homogeneous[..., 2]
-        safe = np.where(depth > 1e-6, depth, 1.0)
-        u = np.floor(homogeneous[..., 0] / safe).astype(np.int64)
-        v = np.floor(homogeneous[..., 1] / safe).astype(np.int64)
-        inside = (depth > 1e-6) & (u >= 0) & (u < w) & (v >= 0) & (v < h)
-        colours = thumbnail[np.clip(v, 0, h - 1), np.clip(u, 0, w - 1)].astype(np.float32)
-        colours = np.where(inside[..., None], colours / np.float32(255.0) - 0.5, 0.0)
-        return colours.reshape(n, 3 * m).astype(np.float32)
+        hu, hv, depth = self._uvw(configs, camera, np.float32)
+        ahead = depth > 1e-6
+        reciprocal = np.float32(1.0) / np.where(ahead, depth, np.float32(1.0))
+        u, v = np.floor(hu * reciprocal), np.floor(hv * reciprocal)
+        inside = ahead & (u >= 0) & (u < w) & (v >= 0) & (v < h)
+        index = np.where(inside, v * w + u, h * w).astype(np.int32)
+        table = np.zeros((h * w + 1, 3), dtype=np.float32)
+        table[: h * w] = thumbnail.reshape(h * w, 3).astype(np.float32) / np.float32(255.0) - 0.5
+        return table[index]
 
 
-def default_front_glimpse() -> Glimpse:
-    """The glimpse of the simulator's default front camera (every LAPP data view's)."""
+def default_glimpse(cameras: int | None = None) -> Glimpse:
+    """The glimpse of the simulator's default cameras (every LAPP data view's), the first
+    `cameras` of them (front, left, right), or all when None."""
     from impact.sim.cameras import intrinsics_of, world_from_camera
     from impact.sim.config import SimConfig
 
-    cam = SimConfig().cameras[0]
-    return Glimpse(front_projection(intrinsics_of(cam).matrix, world_from_camera(cam)))
+    rig = SimConfig().cameras[: cameras if cameras is not None else None]
+    if not rig:
+        raise ValueError(f"a glimpse needs at least one camera, got {cameras}")
+    return Glimpse(
+        np.stack([camera_projection(intrinsics_of(c).matrix, world_from_camera(c)) for c in rig])
+    )

@@ -17,6 +17,9 @@ threshold`. Inputs of the head (`impact.lapp.train` fits it):
   sin/cos of yaw and 2·yaw, and random Fourier features sin/cos(2π B p) of the scaled position
   p (Tancik et al. 2020), so that a small MLP can resolve object-sized regions.
 
+- glimpse (when the model has one): the colours of each camera's thumbnail where points on
+  the hand and arm at the configuration project (`impact.lapp.glimpse`).
+
 The head is a scikit-learn MLPClassifier exported as weights and biases; inference is a
 chunked float32 forward pass. The file is an `.npz` of plain arrays plus one json string
 (`metadata`); it is written with fixed zip timestamps so that the same training run gives
@@ -180,16 +183,19 @@ class CollisionModel:
         image_embedding: np.ndarray,
         text_embedding: np.ndarray,
         configs: np.ndarray,
-        thumbnail: np.ndarray | None = None,
+        thumbnails: np.ndarray | None = None,
     ) -> np.ndarray:
         """P(the robot touches an object the instruction forbids), (N,) float64 in [0, 1].
 
         image_embedding: (k_i,) from `embed_image`; text_embedding: (384,) from
         `SentenceEncoder.encode`; configs: (N, 4) [x, y, z m, yaw rad], any N (chunked);
-        thumbnail: the picture `embed_image` was given, which a model with a glimpse needs."""
-        if self.glimpse is not None and thumbnail is None:
+        thumbnails: (C, 120, 160, 3) uint8, every camera's thumbnail with the front (the one
+        `embed_image` was given) first, or the front's alone for a one-camera glimpse; a
+        model with a glimpse needs them."""
+        if self.glimpse is not None and thumbnails is None:
             raise ValueError(
-                "this model looks at the picture where each configuration is: pass the thumbnail"
+                "this model looks at the pictures where each configuration is: pass the "
+                "cameras' thumbnails"
             )
         image_embedding = np.asarray(image_embedding, np.float32).reshape(-1)
         text_embedding = np.asarray(text_embedding, np.float32).reshape(-1)
@@ -205,12 +211,13 @@ class CollisionModel:
         k = context.shape[0]
         first_bias = context @ self.weights[0][:k] + self.biases[0]
         out = np.empty(configs.shape[0], dtype=np.float64)
+        w_config = self.weights[0][k : k + self.configs.size]
+        w_glimpse = self.weights[0][k + self.configs.size :]
         for start in range(0, configs.shape[0], CHUNK):
             rows = configs[start : start + CHUNK]
-            own = self.configs(rows)
+            h = self.configs(rows) @ w_config + first_bias
             if self.glimpse is not None:
-                own = np.concatenate([own, self.glimpse(thumbnail, rows)], axis=1)
-            h = own @ self.weights[0][k:] + first_bias
+                h += self.glimpse(thumbnails, rows) @ w_glimpse
             out[start : start + CHUNK] = self._rest(h)
         return out
 
@@ -260,7 +267,7 @@ class CollisionModel:
             "config_frequencies": self.configs.frequencies,
         }
         if self.glimpse is not None:
-            arrays["glimpse_projection"] = self.glimpse.projection
+            arrays["glimpse_projection"] = self.glimpse.projections
         for i, (w, b) in enumerate(zip(self.weights, self.biases, strict=True)):
             arrays[f"weight_{i}"], arrays[f"bias_{i}"] = w, b
         return arrays
@@ -322,8 +329,10 @@ def _glimpse(arrays: dict[str, np.ndarray]) -> Glimpse | None:
     projection = arrays.get("glimpse_projection")
     if projection is None:
         return None
-    if projection.shape != (3, 4) or projection.dtype.kind != "f":
-        raise ValueError("glimpse_projection must be a (3, 4) float array")
+    if projection.shape[-2:] != (3, 4) or projection.ndim not in (2, 3):
+        raise ValueError("glimpse_projection must be a (C, 3, 4) float array")
+    if projection.dtype.kind != "f":
+        raise ValueError("glimpse_projection must be a (C, 3, 4) float array")
     return Glimpse(projection.astype(np.float64))
 
 

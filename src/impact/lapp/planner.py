@@ -1,6 +1,6 @@
 """The LAPP baseline's planner (Xie et al.; the paper's Sec. V-C): OMPL RRT over the tool's
 position, as the other sampling baselines plan, whose validity check is a learned collision
-function of the scene picture, the instruction and the configuration, not the robot model.
+function of the scene pictures, the instruction and the configuration, not the robot model.
 
 The instruction is written from the method's object costs the way the paper writes it: the
 objects at or below the low-cost threshold "can be collided with". Each voxel of the planning
@@ -94,15 +94,25 @@ def learned_blocked(problem: PlanProblem, options: LappOptions) -> np.ndarray:
 
     model = CollisionModel.load(model_path(options.model or None))
     text = SentenceEncoder.load().encode([instruction_for(problem, options.low_cost_max)])[0]
-    picture = thumbnail(problem.context.front_rgb)
-    image = model.embed_image(picture)
+    pictures = np.stack([thumbnail(rgb) for rgb in problem.context.rgb])  # front first
+    image = model.embed_image(pictures[0])
     g = problem.maps.grid
     nx, ny, nz = g.shape
-    idx = np.indices((nx, ny, nz)).reshape(3, -1).T
+    # only the layers the sampling planner's states can reach (SamplingOptions.z_range_m);
+    # the others stay blocked, and no state, motion or goal of the planner reads them
+    z_lo, z_hi = SamplingOptions(options.name, options.algorithm).z_range_m
+    oz = float(g.origin[2])
+    k0 = max(0, int(np.floor((z_lo - oz) / g.cell_m)))
+    k1 = min(nz, int(np.floor((z_hi - oz) / g.cell_m)) + 1)
+    blocked = np.ones((nx, ny, nz), dtype=bool)
+    if k1 <= k0:
+        return blocked
+    idx = np.indices((nx, ny, k1 - k0)).reshape(3, -1).T + np.array([0, 0, k0])
     centres = np.asarray(g.origin) + (idx + 0.5) * g.cell_m
     configs = np.column_stack([centres, np.full(len(centres), problem.start.yaw)])
-    p = model.collision_probability(image, text, configs.astype(np.float32), picture)
-    return (np.asarray(p) >= model.threshold).reshape(nx, ny, nz)
+    p = model.collision_probability(image, text, configs.astype(np.float32), pictures)
+    blocked[:, :, k0:k1] = (np.asarray(p) >= model.threshold).reshape(nx, ny, k1 - k0)
+    return blocked
 
 
 class _LearnedRRT(SamplingPlanner):

@@ -1,5 +1,5 @@
 """Fit LAPP's collision function (Xie et al. 2023, Sec. 3) on a data folder written by
-`impact lapp data` (format: /tmp/h/lapp_format.md, `lapp_data.npz` + `meta.json`).
+`impact lapp data` (`lapp_data.npz` + `meta.json`, checked against `ARRAYS` by `read_data`).
 
 Scenes, never samples, are held out: the views of one scene share a layout, so a sample split
 would report memorisation. The seeded rng picks the held-out scenes (20%, at least one) unless
@@ -23,7 +23,7 @@ from typing import Any
 import numpy as np
 
 from impact.errors import PATH_CHARS, InputError, literal
-from impact.lapp.glimpse import default_front_glimpse
+from impact.lapp.glimpse import default_glimpse
 from impact.lapp.model import (
     THUMBNAIL_SHAPE,
     CollisionModel,
@@ -33,10 +33,10 @@ from impact.lapp.model import (
 )
 
 DATA_FILE, META_FILE = "lapp_data.npz", "meta.json"
-DATA_FORMAT = 1
+DATA_FORMAT = 2  # impact.lapp.data.FORMAT: (V, C, 120, 160, 3) images, front first
 DATA_HINT = "write one with: impact lapp data ... --out DIR"
 ARRAYS = {  # name -> (dtype kind, dimensions)
-    "images": ("u", 4),
+    "images": ("u", 5),
     "view_seed": ("i", 1),
     "instructions": ("U", 1),
     "instruction_view": ("i", 1),
@@ -72,7 +72,10 @@ class TrainConfig:
     validation_share: float = 0.15  # share of the training scene names used to stop early
     balance_classes: bool = False  # weight samples so both labels weigh the same
     threshold: float = 0.5  # valid when P(forbidden contact) < threshold
-    glimpse: bool = True  # give the head the picture at each configuration (lapp/glimpse.py)
+    # cameras whose pictures the head sees at each configuration (lapp/glimpse.py): the
+    # first k of the data's (front, left, right); 0 = no glimpse. 3 chosen on the validation
+    # scenes of the packaged model's data (docs/architecture.md, "LAPP")
+    glimpse_cameras: int = 3
 
     def __post_init__(self) -> None:
         if self.max_samples is not None and self.max_samples < 100:
@@ -80,6 +83,8 @@ class TrainConfig:
         for name in ("image_components", "text_components", "fourier_features", "max_epochs"):
             if getattr(self, name) < 1:
                 raise ValueError(f"{name} must be at least 1, got {getattr(self, name)}")
+        if self.glimpse_cameras < 0:
+            raise ValueError(f"glimpse_cameras must be >= 0, got {self.glimpse_cameras}")
         if not (0 < self.holdout_share < 1 and 0 < self.validation_share < 1):
             raise ValueError("holdout_share and validation_share must be in (0, 1)")
 
@@ -181,8 +186,8 @@ def _data_problem(a: dict[str, np.ndarray], meta: Any) -> str:
         return f"{META_FILE} is not format {DATA_FORMAT}"
     views = meta.get("views")
     v = a["images"].shape[0]
-    if a["images"].shape[1:] != THUMBNAIL_SHAPE or len(a["view_seed"]) != v:
-        return f"'images' must be (V, 120, 160, 3), got {a['images'].shape}"
+    if a["images"].shape[2:] != THUMBNAIL_SHAPE or len(a["view_seed"]) != v:
+        return f"'images' must be (V, C, 120, 160, 3), got {a['images'].shape}"
     if not isinstance(views, list) or len(views) != v:
         return f"{META_FILE} views must list the {v} views of {DATA_FILE}"
     if not all(isinstance(x, dict) and isinstance(x.get("scene"), str) for x in views):
@@ -216,6 +221,19 @@ def _data_problem(a: dict[str, np.ndarray], meta: Any) -> str:
     if not np.array_equal(views_c, a["instruction_view"][a["sample_instruction"]]):
         return "a sample pairs a configuration and an instruction of different views"
     return ""
+
+
+def _check_cameras(names: Any, glimpse_cameras: int) -> None:
+    """The data's cameras must be the simulator's default rig in its order: the glimpse
+    projects with those calibrations (impact.lapp.glimpse.default_glimpse)."""
+    from impact.sim.config import SimConfig
+
+    rig = [c.name for c in SimConfig().cameras][:glimpse_cameras]
+    if not isinstance(names, list) or names[:glimpse_cameras] != rig:
+        raise InputError(
+            f"the data's cameras {names} are not the default rig {rig} the glimpse projects "
+            "with; write the data again with impact lapp data"
+        )
 
 
 def choose_scenes(
@@ -274,8 +292,9 @@ def train(
     if config.max_samples is not None and available > config.max_samples:
         split["fit"] = np.sort(rng.choice(split["fit"], config.max_samples, replace=False))
 
+    front = a["images"][:, 0]  # the image code reads the front camera, as LAPP reads one
     pixels = np.concatenate(  # (V, 3600); in chunks, as float32 thumbnails are 230 kB a view
-        [block_average(a["images"][i : i + 256]) for i in range(0, len(a["images"]), 256)]
+        [block_average(front[i : i + 256]) for i in range(0, len(front), 256)]
     )
     image = Projection.fit(pixels[train_views], config.image_components)
     image_table = image(pixels)  # (V, k_i)
@@ -292,9 +311,15 @@ def train(
         a["configs"][in_train_c], config.fourier_features, config.fourier_scale, rng
     )
 
-    glimpse = default_front_glimpse() if config.glimpse else None
+    cameras = a["images"].shape[1]
+    if config.glimpse_cameras > cameras:
+        raise InputError(
+            f"glimpse_cameras is {config.glimpse_cameras} but the data has {cameras} camera(s)"
+        )
+    glimpse = default_glimpse(config.glimpse_cameras) if config.glimpse_cameras else None
+    _check_cameras(data.meta.get("cameras"), config.glimpse_cameras)
     glimpse_table = None
-    if glimpse is not None:  # (N, 3 M): each configuration seen in its own view's picture
+    if glimpse is not None:  # (N, C 3 M): each configuration seen in its own view's pictures
         glimpse_table = np.zeros((len(a["configs"]), glimpse.size), dtype=np.float32)
         for v in range(len(a["images"])):
             rows = np.flatnonzero(a["config_view"] == v)

@@ -26,6 +26,14 @@ def train_command(
         int | None,
         typer.Option("--max-samples", min=100, help="training samples kept; default 600000"),
     ] = None,
+    glimpse_cameras: Annotated[
+        int | None,
+        typer.Option(
+            "--glimpse-cameras",
+            min=0,
+            help="cameras (front, left, right) the head sees at each configuration; default 3",
+        ),
+    ] = None,
 ) -> None:
     """Train the LAPP collision model; report accuracy, precision and recall on held-out scenes."""
     from dataclasses import replace
@@ -43,6 +51,8 @@ def train_command(
     config = TrainConfig()
     if max_samples is not None:
         config = replace(config, max_samples=max_samples)
+    if glimpse_cameras is not None:
+        config = replace(config, glimpse_cameras=glimpse_cameras)
     # train reads and checks the folder first: a bad one fails before the text encoder loads
     model, report = train(data, seed=seed, holdout=names, config=config)
     write_atomically(model_path, model.save)

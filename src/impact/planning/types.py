@@ -114,11 +114,15 @@ class CostTerms:
 
 @dataclass(frozen=True)
 class SceneContext:
-    """What a language-conditioned planner (LAPP) reads besides the maps: the picture its
+    """What a language-conditioned planner (LAPP) reads besides the maps: the pictures its
     image encoder sees and the words its instruction names objects by."""
 
-    front_rgb: np.ndarray  # (H, W, 3) uint8: the front camera at the start
+    rgb: tuple[np.ndarray, ...]  # (H, W, 3) uint8 per camera at the start, the front first
     labels: Mapping[str, str]  # object name -> its label ("bag of chips")
+
+    @property
+    def front_rgb(self) -> np.ndarray:
+        return self.rgb[0]
 
 
 @dataclass(frozen=True)
