@@ -162,3 +162,22 @@ def test_without_the_extra_lapp_is_one_line_and_exit_2(tmp_path, short_reach):
     lines = run.stderr.strip().splitlines()
     assert len(lines) == 1 and "impact[lapp]" in lines[0], run.stderr
     assert not (tmp_path / "run" / "results.sqlite").exists()
+
+
+def test_a_bench_worker_loads_the_sentence_encoder_once_for_its_lapp_trials():
+    """`Method.warm`: a worker loads LAPP's encoder before its first LAPP trial, so the
+    trials it forks inherit it; a method without a warm step, or an unknown id, loads
+    nothing and raises nothing. In a fresh interpreter, so that nothing is cached yet."""
+    code = (
+        "from impact.eval.executors import _warm_method\n"
+        "from impact.lapp.text import _load_packaged\n"
+        "_warm_method('impact'); _warm_method('no_such_method')\n"
+        "assert _load_packaged.cache_info().currsize == 0\n"
+        "_warm_method('lapp'); _warm_method('lapp')\n"
+        "info = _load_packaged.cache_info()\n"
+        "assert (info.currsize, info.misses) == (1, 1), info\n"
+        "print('warm')\n"
+    )
+    done = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True)
+    assert done.returncode == 0, done.stderr
+    assert done.stdout.strip() == "warm"

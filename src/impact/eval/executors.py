@@ -77,12 +77,31 @@ def run_in_worker(
     """What a worker process runs for one trial: `run_trial_limited` (default `trial_fn`:
     impact's run_trial), so the trial itself runs in a child of the worker. The worker
     parses the robot's meshes and the scene's once, before its first trial of the scene,
-    and every trial forked from it inherits them (`sim.world.warm_mesh_cache`)."""
+    and every trial forked from it inherits them (`sim.world.warm_mesh_cache`); likewise
+    what a method loads once (`Method.warm`: LAPP's sentence encoder)."""
     _warm(request.scene)
+    _warm_method(request.method)
     return run_trial_limited(request, limit_s, trial_fn)
 
 
 _WARMED_SCENES: set[str] = set()
+_WARMED_METHODS: set[str] = set()
+
+
+def _warm_method(method: str) -> None:
+    """Load what `method` loads once per process, once per worker; a failure is left to the
+    trial, which records why."""
+    if method in _WARMED_METHODS:
+        return
+    _WARMED_METHODS.add(method)
+    try:
+        from impact.eval.methods import METHODS
+
+        warm = METHODS[method].warm if method in METHODS else None
+        if warm is not None:
+            warm()
+    except Exception:  # the trial itself will fail, with the reason
+        log.debug("warming method %s failed", method, exc_info=True)
 
 
 def _warm(scene: str) -> None:

@@ -32,6 +32,9 @@ class Method:
     make_planner: Callable[[], Planner]
     description: str
     replan: bool = False  # closed loop: re-observe and re-plan after every push
+    # what a bench worker loads once, before its first trial of this method, so that every
+    # trial it forks inherits it instead of loading it again (LAPP's sentence encoder, ~1 s)
+    warm: Callable[[], None] | None = None
 
 
 def _astar(name: str, **kw) -> Callable[[], Planner]:
@@ -51,6 +54,12 @@ def _lapp() -> Planner:
     except InputError:  # planning then stops with the line that says how to train one
         return LappPlanner()
     return LappPlanner(LappOptions(model=str(path), model_sha256=model_digest(path)))
+
+
+def _warm_lapp() -> None:
+    from impact.lapp.text import SentenceEncoder
+
+    SentenceEncoder.load()
 
 
 _NODIR = {"map_kind": MapKind.M, "directional": False}
@@ -106,6 +115,7 @@ METHODS: dict[str, Method] = {
             _lapp,
             "LAPP: OMPL RRT whose validity check is a learned language-conditioned collision "
             "function (impact[lapp])",
+            warm=_warm_lapp,
         ),
         Method(
             "impact_samecost",
