@@ -26,7 +26,7 @@ from impact.outputs import output_dir
 from impact.semantics.commands import register as register_semantics
 from impact.study.commands import register as register_study
 
-DEFAULT_DEMO_SCENE = "walled_cup"
+DEFAULT_DEMO_SCENE = "cardboard_vase"  # a push matters: the collision-free A* has no way in
 VOXEL_RANGE_M = (0.002, 0.05)  # `costmap --voxel`: finer costs minutes and GBs; coarser blurs
 
 app = typer.Typer(
@@ -275,7 +275,7 @@ def plan(
 
     check_time_limit(time_limit, "--time-limit")
     trial_config = load_config(config)
-    ids = resolve_methods(method, "--method")
+    ids = resolve_methods(method, "--method", cameras=trial_config.sim.cameras)
     if len(ids) != 1:
         raise InputError(f"--method {method!r}: name one method, not a group")
     (method_id,) = ids

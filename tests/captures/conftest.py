@@ -1,4 +1,5 @@
-"""Capture folders of the demo scene, made once per session (PyBullet renders them)."""
+"""Capture folders of walled_cup (the example capture's scene), made once per session (PyBullet
+renders them)."""
 
 from __future__ import annotations
 

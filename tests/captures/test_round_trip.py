@@ -28,7 +28,7 @@ DEMO_SCENE = "walled_cup"
 
 @pytest.fixture(scope="module")
 def simulated():
-    """The trial's own perception and plan of the demo scene (costs: the scene's)."""
+    """The trial's own perception and plan of walled_cup (costs: the scene's)."""
     from impact.sim.world import World
 
     spec = load_scene(DEMO_SCENE)

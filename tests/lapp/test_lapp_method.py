@@ -181,3 +181,31 @@ def test_a_bench_worker_loads_the_sentence_encoder_once_for_its_lapp_trials():
     done = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True)
     assert done.returncode == 0, done.stderr
     assert done.stdout.strip() == "warm"
+
+
+def test_lapp_needs_the_camera_rig_its_model_was_trained_on(tmp_path):
+    """A config that moves a camera leaves LAPP out of a group and refuses it by name, in one
+    line and exit 2 at the command line; the default rig keeps it."""
+    import yaml
+
+    from impact.sim.config import SimConfig
+
+    rig = SimConfig().cameras
+    moved = (rig[0].model_copy(update={"eye": (1.20, 0.0, 0.70)}), *rig[1:])
+    assert resolve_methods("lapp", cameras=rig) == ("lapp",)
+    assert "lapp" in resolve_methods("paper", cameras=rig)
+    assert "lapp" not in resolve_methods("paper", cameras=moved)
+    with pytest.raises(InputError, match="default cameras"):
+        resolve_methods("lapp", "--method", cameras=moved)
+    config = tmp_path / "front_closer.yaml"
+    cameras = [c.model_dump(mode="json") for c in moved]
+    config.write_text(yaml.safe_dump({"sim": {"cameras": cameras}}))
+    cli = Path(sys.executable).with_name("impact")
+    done = subprocess.run(
+        [str(cli), "plan", "pitcher_mug", "--method", "lapp", "--config", str(config)],
+        capture_output=True,
+        text=True,
+        stdin=subprocess.DEVNULL,
+    )
+    assert done.returncode == 2, done.stderr
+    assert done.stderr.count("\n") == 1 and "default cameras" in done.stderr

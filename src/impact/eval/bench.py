@@ -250,7 +250,7 @@ def plan_trials(spec: BenchSpec) -> list[PlannedTrial]:
     """Every trial the request names, seed-major (all scenes and methods for seed 0 first)."""
     if spec.trials < 1:
         raise InputError(f"--trials must be at least 1, got {spec.trials}")
-    methods = resolve_methods(spec.methods)
+    methods = resolve_methods(spec.methods, cameras=spec.config.sim.cameras)
     scenes = _resolve_scenes(spec.scenes)
     uses_provider = any(METHODS[m].costs is CostSource.PROVIDER for m in methods)
     worker_costs, cost_file = _resolve_costs(spec.costs)

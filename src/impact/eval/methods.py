@@ -188,10 +188,27 @@ def check_registry() -> None:
 NEEDS_EXTRA = frozenset({"lapp"})
 
 
-def resolve_methods(spec: str, option: str = "--methods") -> tuple[str, ...]:
+def _other_rig(cameras: tuple | None) -> str:
+    """Why LAPP cannot run with these cameras, or "": its model reads each camera's picture
+    where the default rig's calibrations project (`impact.lapp.glimpse`), and `impact lapp
+    data` renders with that rig."""
+    from impact.sim.config import SimConfig
+
+    if cameras is None or tuple(cameras) == tuple(SimConfig().cameras):
+        return ""
+    return (
+        "lapp: its model is trained on the simulator's default cameras, and the config "
+        "changes sim.cameras"
+    )
+
+
+def resolve_methods(
+    spec: str, option: str = "--methods", cameras: tuple | None = None
+) -> tuple[str, ...]:
     """Comma-separated method ids or group names -> method ids, in order, without repeats.
     A group leaves out LAPP where it cannot run; naming `lapp` there is an InputError that
-    says what is missing."""
+    says what is missing. `cameras`: the trials' camera rig (`SimConfig.cameras` of the
+    resolved config); LAPP cannot run on another rig than the default its model saw."""
     out: list[str] = []
     for part in (p.strip() for p in spec.split(",")):
         if not part:
@@ -204,7 +221,7 @@ def resolve_methods(spec: str, option: str = "--methods") -> tuple[str, ...]:
             if i in NEEDS_EXTRA:
                 from impact.lapp.planner import unavailable
 
-                why = unavailable()
+                why = unavailable() or _other_rig(cameras)
                 if why and part in GROUPS:
                     continue
                 if why:
