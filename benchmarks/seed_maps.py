@@ -35,4 +35,4 @@ def seed0_maps(
     }
     maps[CostSource.NONE] = maps[CostSource.ZERO]
     maps[CostSource.INSTRUCTION] = maps[CostSource.PROVIDER]
-    return spec, maps, SceneContext(tuple(f.rgb for f in obs.frames), scene_labels(spec))
+    return spec, maps, SceneContext.from_frames(obs.frames, scene_labels(spec))

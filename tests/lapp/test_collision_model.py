@@ -358,3 +358,96 @@ def test_the_glimpse_pixels_are_the_projections_of_its_world_points():
     for camera in range(glimpse.cameras):
         direct = homogeneous @ glimpse.projections[camera].T
         np.testing.assert_allclose(glimpse.pixels(configs, camera), direct, rtol=1e-12, atol=1e-9)
+
+
+@pytest.fixture(scope="module")
+def glimpse_model(data):
+    """A small model with a one-camera glimpse, trained on the synthetic data."""
+    model, _ = train(data, seed=3, config=replace(SMALL, glimpse_cameras=1, max_epochs=2))
+    return model
+
+
+def test_the_glimpse_inputs_reach_the_head_in_their_place(glimpse_model):
+    """`collision_probability` splits the first layer into the configuration's and the
+    glimpse's weights; it must equal the head on the full input rows, in the documented
+    order [image, instruction, configuration, glimpse]."""
+    model = glimpse_model
+    rng = np.random.default_rng(2)
+    picture = rng.integers(0, 256, size=(120, 160, 3), dtype=np.uint8)
+    image, text = model.embed_image(picture), rng.normal(size=384)
+    configs = rng.uniform([0.3, -0.3, 0.02, -3], [0.8, 0.3, 0.3, 3], size=(500, 4))
+    rows = np.concatenate(
+        [
+            np.tile(image, (500, 1)),
+            np.tile(model.text(text[None]), (500, 1)),
+            model.configs(configs),
+            model.glimpse(picture, configs),
+        ],
+        axis=1,
+    )
+    got = model.collision_probability(image, text, configs, picture)
+    np.testing.assert_allclose(got, model.forward(rows), atol=1e-5)
+    assert np.ptp(got) > 1e-3  # the pictures' colours change the answer across the rows
+
+
+def test_a_one_camera_model_file_reads_the_front_of_three_pictures(glimpse_model, tmp_path):
+    """Models written before the glimpse read three cameras stored a (3, 4) projection:
+    they load as a one-camera glimpse and read the first (front) picture of a stack."""
+    model = glimpse_model
+    with np.load(model.save(tmp_path / "m.npz")) as npz:
+        arrays = {k: npz[k] for k in npz.files}
+    assert arrays["glimpse_projection"].shape == (1, 3, 4)
+    arrays["glimpse_projection"] = arrays["glimpse_projection"][0]
+    np.savez(tmp_path / "old.npz", **arrays)
+    old = CollisionModel.load(tmp_path / "old.npz")
+    assert old.glimpse.cameras == 1
+    rng = np.random.default_rng(3)
+    pictures = rng.integers(0, 256, size=(3, 120, 160, 3), dtype=np.uint8)
+    image, text = old.embed_image(pictures[0]), rng.normal(size=384)
+    configs = rng.uniform([0.3, -0.3, 0.02, -3], [0.8, 0.3, 0.3, 3], size=(200, 4))
+    assert np.array_equal(
+        old.collision_probability(image, text, configs, pictures),
+        old.collision_probability(image, text, configs, pictures[0]),
+    )
+
+
+def test_data_of_the_front_camera_only_format_is_refused(data, tmp_path):
+    """Format 1 (one thumbnail a view) is refused in one line that says to write it again."""
+    old = tmp_path / "format1"
+    old.mkdir()
+    meta = json.loads((data / "meta.json").read_text())
+    meta["format"] = 1
+    (old / "meta.json").write_text(json.dumps(meta))
+    with np.load(data / "lapp_data.npz") as npz:
+        arrays = {k: npz[k] for k in npz.files}
+    arrays["images"] = arrays["images"][:, 0]
+    np.savez(old / "lapp_data.npz", **arrays)
+    with pytest.raises(InputError, match="impact lapp data") as info:
+        read_data(old)
+    assert "\n" not in str(info.value)
+
+
+def test_the_glimpse_colours_are_the_pictures_at_the_projected_pixels():
+    """Over many configurations and all three cameras, each colour is the picture's at
+    floor(u / w), floor(v / w) of the float64 projection (zero outside the picture), except
+    where that projection lies within 1e-3 pixels of a pixel border (float32 rounding)."""
+    from impact.lapp.glimpse import default_glimpse
+
+    glimpse = default_glimpse()
+    rng = np.random.default_rng(8)
+    pictures = rng.integers(0, 256, size=(3, 120, 160, 3), dtype=np.uint8)
+    configs = rng.uniform([0.2, -0.45, 0.0, -3.2], [0.95, 0.45, 0.4, 3.2], size=(1000, 4))
+    seen = glimpse(pictures, configs).reshape(1000, 3, glimpse.points, 3)
+    checked = 0
+    for k in range(3):
+        hom = glimpse.pixels(configs, k)
+        u, v = hom[..., 0] / hom[..., 2], hom[..., 1] / hom[..., 2]
+        clear = (np.abs(u - np.rint(u)) > 1e-3) & (np.abs(v - np.rint(v)) > 1e-3)
+        iu, iv = np.floor(u).astype(int), np.floor(v).astype(int)
+        inside = (iu >= 0) & (iu < 160) & (iv >= 0) & (iv < 120)
+        expected = pictures[k][np.clip(iv, 0, 119), np.clip(iu, 0, 159)] / 255.0 - 0.5
+        expected = np.where(inside[..., None], expected, 0.0)
+        np.testing.assert_allclose(seen[:, k][clear], expected[clear], atol=1e-6)
+        checked += int(clear.sum())
+        assert inside.mean() > 0.5  # most points are in view: the check is not all zeros
+    assert checked > 0.99 * 3 * 1000 * glimpse.points

@@ -78,7 +78,7 @@ def _problem(scene: Path) -> PlanProblem:
         observation = world.observe()
     seen = perceive(spec, observation, reference_costs(spec), push_rng)
     start = ToolPose(spec.start[0], spec.start[1], math.radians(spec.start[2]))
-    context = SceneContext(tuple(f.rgb for f in observation.frames), scene_labels(spec))
+    context = SceneContext.from_frames(observation.frames, scene_labels(spec))
     return PlanProblem(seen.maps, start, context=context)
 
 
@@ -209,3 +209,58 @@ def test_lapp_needs_the_camera_rig_its_model_was_trained_on(tmp_path):
     )
     assert done.returncode == 2, done.stderr
     assert done.stderr.count("\n") == 1 and "default cameras" in done.stderr
+
+
+def test_the_learned_grid_is_evaluated_on_every_layer_the_sampler_reads(
+    model, monkeypatch, short_reach
+):
+    """Inside the layers of the sampler's z range and the start's height, the grid is the
+    learned function's at every voxel centre; outside them it is blocked (never read). A
+    start above the z range adds its own layer."""
+    from impact.lapp.model import CollisionModel
+    from impact.lapp.planner import LappOptions, evaluated_layers
+    from impact.lapp.text import SentenceEncoder
+
+    assert evaluated_layers((5, 5, 40), 0.0, 0.01, (0.02, 0.35), 0.30) == (2, 36)
+    assert evaluated_layers((5, 5, 40), 0.0, 0.01, (0.02, 0.35), 0.38) == (2, 39)
+    assert evaluated_layers((5, 5, 40), 0.0, 0.01, (0.02, 0.35), 0.90) == (2, 40)
+    monkeypatch.setenv(MODEL_ENV, str(model))
+    problem = _problem(short_reach)
+    g = problem.maps.grid
+    blocked = learned_blocked(problem, LappOptions())
+    k0, k1 = evaluated_layers(
+        g.shape, float(g.origin[2]), g.cell_m, (0.02, 0.35), problem.motion.approach_height_m
+    )
+    assert 0 < k0 < k1 < g.shape[2]
+    assert blocked[:, :, :k0].all() and blocked[:, :, k1:].all()
+    learned = CollisionModel.load(model)
+    from impact.lapp.data import thumbnail
+
+    pictures = np.stack([thumbnail(rgb) for rgb in problem.context.rgb])
+    text = SentenceEncoder.load().encode([instruction_for(problem, 5)])[0]
+    idx = np.indices(g.shape).reshape(3, -1).T
+    centres = np.asarray(g.origin) + (idx + 0.5) * g.cell_m
+    configs = np.column_stack([centres, np.full(len(centres), problem.start.yaw)])
+    p = learned.collision_probability(
+        learned.embed_image(pictures[0]), text, configs.astype(np.float32), pictures
+    ).reshape(g.shape)
+    full = p >= learned.threshold
+    assert np.array_equal(blocked[:, :, k0:k1], full[:, :, k0:k1])
+    assert full[:, :, k0:k1].any() and not full[:, :, k0:k1].all()
+
+
+def test_the_planner_refuses_pictures_of_other_cameras(model, monkeypatch, short_reach):
+    """The glimpse reads each picture where the training rig's calibration projects; a
+    scene context whose front camera moved is refused with a line that says so."""
+    from dataclasses import replace
+
+    from impact.lapp.planner import LappOptions
+
+    monkeypatch.setenv(MODEL_ENV, str(model))
+    problem = _problem(short_reach)
+    moved = problem.context.projections[0].copy()
+    moved[0, 3] += 5.0  # five pixels to the right
+    context = replace(problem.context, projections=(moved, *problem.context.projections[1:]))
+    with pytest.raises(ValueError, match="cameras differ"):
+        learned_blocked(replace(problem, context=context), LappOptions())
+    learned_blocked(problem, LappOptions())  # the trial's own cameras are accepted

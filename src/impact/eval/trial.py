@@ -224,7 +224,7 @@ def _run(request: TrialRequest, files: TrialFiles | None, share) -> TrialResult:
         warnings += list(seen.voxels.warnings)
         start = ToolPose(spec.start[0], spec.start[1], math.radians(spec.start[2]))
         planner = method.make_planner()
-        context = SceneContext(tuple(f.rgb for f in observation.frames), scene_labels(spec))
+        context = SceneContext.from_frames(observation.frames, scene_labels(spec))
         problem = PlanProblem(
             seen.maps,
             start,

@@ -30,7 +30,7 @@ def data(
         int, typer.Option(min=1, help="views per scene: the worlds of trial seeds 0..T-1")
     ] = 1,
 ) -> None:
-    """Write LAPP training data: front pictures, tool configurations labelled by the
+    """Write LAPP training data: every camera's pictures, tool configurations labelled by the
     simulator's contact test, instructions (DIR/lapp_data.npz and DIR/meta.json)."""
     from impact.lapp.data import LappDataOptions, SceneSummary, write_lapp_data
 

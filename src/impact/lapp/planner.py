@@ -21,7 +21,7 @@ import numpy as np
 
 from impact.errors import InputError
 from impact.planning.sampling import SamplingOptions, SamplingPlanner, build_grids
-from impact.planning.types import MapKind, PlanProblem, PlanResult
+from impact.planning.types import MapKind, PlanProblem, PlanResult, SceneContext
 
 MODEL_ENV = "IMPACT_LAPP_MODEL"  # a model file to use instead of the packaged one
 PACKAGED_MODEL = Path(__file__).parent / "models" / "lapp.npz"
@@ -85,28 +85,64 @@ def instruction_for(problem: PlanProblem, low_cost_max: int) -> str:
     return paper_instruction(allowed)
 
 
-def learned_blocked(problem: PlanProblem, options: LappOptions) -> np.ndarray:
+def evaluated_layers(
+    shape: tuple[int, int, int], origin_z: float, cell_m: float, z_range_m, start_z: float
+) -> tuple[int, int]:
+    """[k0, k1): the grid layers the sampling planner can read, by its own voxel rule
+    (`int((z - origin_z) / cell)`, clamped to the grid): every height of its state space
+    `z_range_m` and the start's height, which it checks before searching."""
+    nz = shape[2]
+
+    def layer(z: float) -> int:
+        return min(max(int((z - origin_z) / cell_m), 0), nz - 1)
+
+    z_lo, z_hi = z_range_m
+    return min(layer(z_lo), layer(start_z)), max(layer(z_hi), layer(start_z)) + 1
+
+
+def check_rig(model, context: SceneContext) -> None:
+    """ValueError unless the context's first cameras are the ones the model's glimpse was
+    trained with (the same calibrations, to 1e-6): a moved camera would read the pictures
+    at the wrong pixels."""
+    from impact.lapp.glimpse import THUMBNAIL_SCALE
+
+    if model.glimpse is None:
+        return
+    scale = np.diag([THUMBNAIL_SCALE, THUMBNAIL_SCALE, 1.0])
+    have = [scale @ np.asarray(p, dtype=np.float64) for p in context.projections]
+    want = model.glimpse.projections
+    if len(have) < len(want) or not all(
+        np.allclose(h, w, rtol=1e-6, atol=1e-6) for h, w in zip(have, want, strict=False)
+    ):
+        raise ValueError(
+            f"lapp: the model's glimpse was trained with {len(want)} camera(s) of the "
+            "simulator's default rig, and this scene's cameras differ"
+        )
+
+
+def learned_blocked(
+    problem: PlanProblem, options: LappOptions, sampler: SamplingOptions | None = None
+) -> np.ndarray:
     """(nx, ny, nz) bool: voxels whose centre, as a tool position at the start's yaw, the
-    learned function calls a collision with an object the instruction does not allow."""
+    learned function calls a collision with an object the instruction does not allow.
+    Only the layers `sampler` (default: the LAPP row's) can read are evaluated
+    (`evaluated_layers`); the others are blocked and never read."""
     from impact.lapp.data import thumbnail
     from impact.lapp.model import CollisionModel
     from impact.lapp.text import SentenceEncoder
 
     model = CollisionModel.load(model_path(options.model or None))
+    check_rig(model, problem.context)
     text = SentenceEncoder.load().encode([instruction_for(problem, options.low_cost_max)])[0]
     pictures = np.stack([thumbnail(rgb) for rgb in problem.context.rgb])  # front first
     image = model.embed_image(pictures[0])
     g = problem.maps.grid
     nx, ny, nz = g.shape
-    # only the layers the sampling planner's states can reach (SamplingOptions.z_range_m);
-    # the others stay blocked, and no state, motion or goal of the planner reads them
-    z_lo, z_hi = SamplingOptions(options.name, options.algorithm).z_range_m
-    oz = float(g.origin[2])
-    k0 = max(0, int(np.floor((z_lo - oz) / g.cell_m)))
-    k1 = min(nz, int(np.floor((z_hi - oz) / g.cell_m)) + 1)
+    sampler = sampler or SamplingOptions(options.name, options.algorithm)
+    k0, k1 = evaluated_layers(
+        g.shape, float(g.origin[2]), g.cell_m, sampler.z_range_m, problem.motion.approach_height_m
+    )
     blocked = np.ones((nx, ny, nz), dtype=bool)
-    if k1 <= k0:
-        return blocked
     idx = np.indices((nx, ny, k1 - k0)).reshape(3, -1).T + np.array([0, 0, k0])
     centres = np.asarray(g.origin) + (idx + 0.5) * g.cell_m
     configs = np.column_stack([centres, np.full(len(centres), problem.start.yaw)])
@@ -123,7 +159,8 @@ class _LearnedRRT(SamplingPlanner):
         self.lapp = options
 
     def grids(self, problem: PlanProblem):
-        return build_grids(problem, self.options, blocked=learned_blocked(problem, self.lapp))
+        blocked = learned_blocked(problem, self.lapp, self.options)
+        return build_grids(problem, self.options, blocked=blocked)
 
 
 class LappPlanner:

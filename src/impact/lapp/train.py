@@ -177,6 +177,11 @@ def read_data(data_dir: Path) -> LappData:
 
 def _data_problem(a: dict[str, np.ndarray], meta: Any) -> str:
     """The first way the folder breaks the format, or ''."""
+    if isinstance(meta, dict) and meta.get("format") != DATA_FORMAT:
+        return (
+            f"{META_FILE} is format {meta.get('format')}, this version reads format "
+            f"{DATA_FORMAT} (every camera's pictures); write it again with impact lapp data"
+        )
     for name, (kind, ndim) in ARRAYS.items():
         if name not in a:
             return f"{DATA_FILE} has no array '{name}'"
@@ -188,6 +193,9 @@ def _data_problem(a: dict[str, np.ndarray], meta: Any) -> str:
     v = a["images"].shape[0]
     if a["images"].shape[2:] != THUMBNAIL_SHAPE or len(a["view_seed"]) != v:
         return f"'images' must be (V, C, 120, 160, 3), got {a['images'].shape}"
+    cameras = meta.get("cameras")
+    if not isinstance(cameras, list) or len(cameras) != a["images"].shape[1]:
+        return f"{META_FILE} cameras must name the {a['images'].shape[1]} pictures of each view"
     if not isinstance(views, list) or len(views) != v:
         return f"{META_FILE} views must list the {v} views of {DATA_FILE}"
     if not all(isinstance(x, dict) and isinstance(x.get("scene"), str) for x in views):
@@ -229,7 +237,7 @@ def _check_cameras(names: Any, glimpse_cameras: int) -> None:
     from impact.sim.config import SimConfig
 
     rig = [c.name for c in SimConfig().cameras][:glimpse_cameras]
-    if not isinstance(names, list) or names[:glimpse_cameras] != rig:
+    if glimpse_cameras and (not isinstance(names, list) or names[:glimpse_cameras] != rig):
         raise InputError(
             f"the data's cameras {names} are not the default rig {rig} the glimpse projects "
             "with; write the data again with impact lapp data"

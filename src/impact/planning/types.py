@@ -119,10 +119,22 @@ class SceneContext:
 
     rgb: tuple[np.ndarray, ...]  # (H, W, 3) uint8 per camera at the start, the front first
     labels: Mapping[str, str]  # object name -> its label ("bag of chips")
+    # (3, 4) per camera, in the order of `rgb`: intrinsics @ camera_from_world[:3], world
+    # metres -> homogeneous pixels of its picture
+    projections: tuple[np.ndarray, ...]
 
-    @property
-    def front_rgb(self) -> np.ndarray:
-        return self.rgb[0]
+    @classmethod
+    def from_frames(cls, frames, labels: Mapping[str, str]) -> SceneContext:
+        """From camera frames (`rgb`, `intrinsics.matrix`, `world_from_camera`), front first."""
+        return cls(
+            rgb=tuple(f.rgb for f in frames),
+            labels=labels,
+            projections=tuple(
+                np.asarray(f.intrinsics.matrix, dtype=np.float64)
+                @ np.linalg.inv(np.asarray(f.world_from_camera, dtype=np.float64))[:3]
+                for f in frames
+            ),
+        )
 
 
 @dataclass(frozen=True)
