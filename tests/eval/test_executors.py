@@ -254,3 +254,21 @@ def test_ray_runs_stand_ins_and_records_failures(monkeypatch: pytest.MonkeyPatch
     assert got[batch[5]].error.startswith("the worker process died (exit code 70;")
     for k in (0, 2, 3):
         assert comparable(got[batch[k]]) == comparable(stand_in(batch[k]))
+
+
+def test_workers_share_the_cores_among_their_numerical_threads(monkeypatch: pytest.MonkeyPatch):
+    """Two workers on two cores get one BLAS/OpenMP thread each, four workers on eight get
+    two; a variable the user set is kept."""
+    from impact.eval.executors import THREAD_VARIABLES, share_threads
+
+    for name in THREAD_VARIABLES:
+        monkeypatch.delenv(name, raising=False)
+    assert share_threads(2, cores=2) == 1
+    assert all(os.environ[name] == "1" for name in THREAD_VARIABLES)
+    for name in THREAD_VARIABLES:
+        monkeypatch.delenv(name)
+    monkeypatch.setenv("OPENBLAS_NUM_THREADS", "3")
+    assert share_threads(4, cores=8) == 2
+    assert os.environ["OPENBLAS_NUM_THREADS"] == "3"
+    assert os.environ["OMP_NUM_THREADS"] == "2" and os.environ["MKL_NUM_THREADS"] == "2"
+    assert share_threads(3, cores=2) == 1  # never fewer than one

@@ -145,6 +145,22 @@ def _init_worker(parent: int) -> None:
     threading.Thread(target=watch, name="parent-watch", daemon=True).start()
 
 
+# What OpenBLAS, OpenMP and MKL read, once, when numpy or scipy loads them in a process.
+THREAD_VARIABLES = ("OPENBLAS_NUM_THREADS", "OMP_NUM_THREADS", "MKL_NUM_THREADS")
+
+
+def share_threads(workers: int, cores: int | None = None) -> int:
+    """Give each of `workers` processes about cores / workers threads of the numerical
+    libraries: set each of THREAD_VARIABLES that is not already set (a user's own setting
+    is kept) in this process's environment, which the spawned workers and their trials
+    inherit. Without it every worker's OpenBLAS starts a thread per core, and two workers
+    on two cores spin four threads on two cores. Returns the threads per worker."""
+    threads = max(1, (cores or os.cpu_count() or 1) // max(1, workers))
+    for name in THREAD_VARIABLES:
+        os.environ.setdefault(name, str(threads))
+    return threads
+
+
 class LocalExecutor:
     """A pool of worker processes on this machine (spawn context, non-daemonic workers).
 
@@ -170,6 +186,7 @@ class LocalExecutor:
 
     def _new_pool(self) -> ProcessPoolExecutor:
         self.close()
+        share_threads(self.workers)
         self._pool = ProcessPoolExecutor(
             max_workers=self.workers,
             mp_context=mp.get_context("spawn"),
