@@ -2,6 +2,8 @@
 
 from __future__ import annotations
 
+import math
+
 import numpy as np
 import pytest
 
@@ -79,3 +81,24 @@ def test_the_arm_alone_blocks_beside_the_tall_post():
     assert arm_only.any()
     rrt = blocked_poses(problem, others, 0.0)[:, :, 4]
     assert rrt[arm_only].all()
+
+
+def test_the_hand_footprint_is_its_outline_not_its_box():
+    """At yaw 0 the footprint covers the cell 3 cm beside the tool at the hand's middle and
+    not the cell 3 cm beside it 10 cm out, where only the box's corner is; at every yaw it
+    is inside the box's footprint and holds the fingers' footprint."""
+    from impact.planning.gripper import GripperFootprint
+
+    outline, box = GripperFootprint(), GripperFootprint(hand_outline=None)
+    k = outline.kernel(0.0, CELL)
+    r = k.shape[0] // 2
+    assert k[r + 3, r] and k[r - 3, r]  # x = ±0.03 m, y = 0
+    assert not k[r + 3, r + 10] and not k[r - 3, r - 10]  # x = ±0.03 m, y = ±0.10 m
+    assert box.kernel(0.0, CELL)[r + 3, r + 10]
+    for b in range(12):
+        yaw = b * math.pi / 12
+        ko, kb = outline.kernel(yaw, CELL), box.kernel(yaw, CELL)
+        kf = outline.kernel(yaw, CELL, fingers=True)
+        assert not (ko & ~kb).any()
+        pad = (ko.shape[0] - kf.shape[0]) // 2
+        assert not (np.pad(kf, pad) & ~ko).any()

@@ -84,3 +84,39 @@ def test_the_boxes_are_the_urdf_hulls_grown_by_the_margin():
     assert GRIPPER.fingers_half_m == pytest.approx((0.0115, 0.0274), abs=1e-4)
     assert GRIPPER.fingertips_below_tool_m == pytest.approx(0.0082, abs=1e-4)
     assert GRIPPER.hand_top_above_tool_m == pytest.approx(0.1319, abs=1e-4)
+
+
+def _inside_grown(poly: np.ndarray, pts: np.ndarray, grow_m: float) -> np.ndarray:
+    """Points (N, 2) within `grow_m` of the convex counter-clockwise polygon (or inside)."""
+    ok = np.ones(len(pts), dtype=bool)
+    for a, b in zip(poly, np.roll(poly, -1, axis=0), strict=True):
+        e = b - a
+        n = np.array([e[1], -e[0]]) / np.linalg.norm(e)  # outward normal
+        ok &= (pts - a) @ n <= grow_m
+    return ok
+
+
+def test_the_hand_outline_holds_the_simulated_hand_and_is_tight(hand_hits):
+    """Every ray hit on the hand, turned either way up (the planners' yaws are modulo π),
+    lies inside the outline to the rays' 1 mm and PyBullet's ~1 mm; and the outline is
+    tight: hits come within 2 mm of its widest point and of its ends."""
+    poly = np.array(GRIPPER.hand_outline_m)
+    hits = hand_hits["hand"][:, :2]
+    both = np.concatenate([hits, -hits])
+    assert _inside_grown(poly, both, 0.002).all()
+    assert np.abs(hits[:, 0]).max() >= np.abs(poly[:, 0]).max() - 0.002
+    assert np.abs(hits[:, 1]).max() >= np.abs(poly[:, 1]).max() - 0.002
+
+
+def test_the_hand_outline_narrows_at_its_ends_inside_its_box():
+    """Known shape of the Panda hand seen from above: 0.0326 m half wide at its middle,
+    at most 0.020 m half wide from 0.100 m out along its long side (the box says 0.0326 m
+    there), symmetric under a half turn, and never outside the box by more than 0.01 mm."""
+    poly = np.array(GRIPPER.hand_outline_m)
+    hx, hy = GRIPPER.hand_half_m
+    assert np.abs(poly[:, 0]).max() == pytest.approx(hx, abs=1e-4)
+    assert np.abs(poly[:, 1]).max() == pytest.approx(hy, abs=1e-4)
+    assert (np.abs(poly) <= np.array([hx, hy]) + 1e-5).all()
+    ends = poly[np.abs(poly[:, 1]) >= 0.100]
+    assert len(ends) and np.abs(ends[:, 0]).max() <= 0.020
+    assert _inside_grown(poly, -poly, 1e-9).all()  # its half turn is itself

@@ -1,8 +1,9 @@
 """The gripper's footprint on the cost map, rasterised once per yaw bin.
 
-The hand and the closed fingers are the URDF's boxes (`impact.robot.hand.GRIPPER`, with
-PyBullet's collision margin): at tool yaw 0 the hand covers x within ±0.033 m and y within
-±0.105 m of the tool centre (the hand's long side is the tool's y axis), the fingers
+The hand is its outline seen from above and the closed fingers their box, both from the
+URDF's hulls with PyBullet's collision margin (`impact.robot.hand.GRIPPER`): at tool yaw 0
+the hand reaches x within ±0.033 m at its middle, ±0.017 m at its ends, and y within
+±0.105 m of the tool centre (the hand's long side is the tool's y axis); the fingers cover
 ±0.012 by ±0.027 m. The reference implementation uses 16 x 4 cells at 1 cm for its gripper.
 The arm above the hand does not turn with the yaw and is not a footprint: it is
 `impact.robot.occupancy`'s height field, which `planning.layers` checks per cell.
@@ -33,20 +34,32 @@ class GripperFootprint:
     hand_half: tuple[float, float] = (HAND_HALF_X_M, HAND_HALF_Y_M)
     fingers_half: tuple[float, float] = (FINGERS_HALF_X_M, FINGERS_HALF_Y_M)
     hand_above_tool_m: float = HAND_ABOVE_TOOL_M
+    # The hand's outline (counter-clockwise, tool frame) [m]; None: the box of hand_half.
+    hand_outline: tuple[tuple[float, float], ...] | None = GRIPPER.hand_outline_m
 
     def kernel(self, yaw: float, cell_m: float, fingers: bool = False) -> np.ndarray:
-        """Odd-sized bool kernel of cells whose centres the rectangle covers at this yaw."""
+        """Odd-sized bool kernel of cells whose centres the hand's outline (or the fingers'
+        rectangle) covers at this yaw."""
         hx, hy = self.fingers_half if fingers else self.hand_half
-        reach = math.hypot(hx, hy)
-        r = math.ceil(reach / cell_m)
+        r = math.ceil(math.hypot(hx, hy) / cell_m)
         offs = np.arange(-r, r + 1) * cell_m
         dx, dy = np.meshgrid(offs, offs, indexing="ij")
         c, s = math.cos(yaw), math.sin(yaw)
         lx = c * dx + s * dy  # into the tool frame
         ly = -s * dx + c * dy
         k = (np.abs(lx) <= hx + 1e-9) & (np.abs(ly) <= hy + 1e-9)
+        if not fingers and self.hand_outline is not None:
+            k &= _inside(np.array(self.hand_outline), lx, ly)
         k[r, r] = True
         return k
+
+
+def _inside(poly: np.ndarray, x: np.ndarray, y: np.ndarray) -> np.ndarray:
+    """Points (x, y) inside or on the convex counter-clockwise polygon `poly` (V, 2)."""
+    out = np.ones(x.shape, dtype=bool)
+    for (ax, ay), (bx, by) in zip(poly, np.roll(poly, -1, axis=0), strict=True):
+        out &= (bx - ax) * (y - ay) - (by - ay) * (x - ax) >= -1e-12
+    return out
 
 
 def yaw_of_bin(b: int, bins: int) -> float:

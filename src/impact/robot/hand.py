@@ -6,6 +6,14 @@ its x axis and the fingers close along its y axis. The boxes are symmetric about
 axis (half extents the larger of the two sides), grown by PyBullet's collision margin as
 the simulator meets them, and they turn with the yaw, unlike the arm above them
 (`impact.robot.occupancy`).
+
+Seen from above the hand is not a box: it is 6.3 cm wide at its middle and narrows to about
+3.2 cm at its ends, 10 cm out. Its footprint on the map is therefore its outline
+(`GripperBoxes.hand_outline_m`): the convex hull of the hand's hulls projected on the tool's
+xy plane together with the same turned a half turn (the planners' yaws are meaningful modulo
+π and the executor picks which), grown by the collision margin. The box's corners stand
+up to 1.7 cm beyond it, where a planner would call the target touched and the real hand
+passes by.
 """
 
 from __future__ import annotations
@@ -32,6 +40,9 @@ class GripperBoxes:
     hand_top_above_tool_m: float  # its highest (where link 7 sits on it)
     fingers_half_m: tuple[float, float]
     fingertips_below_tool_m: float  # the fingertips' lowest point below the tool centre
+    # The hand seen from above: counter-clockwise (x, y) [m] vertices of a convex polygon,
+    # symmetric under a half turn, inside the box of hand_half_m.
+    hand_outline_m: tuple[tuple[float, float], ...]
 
 
 def _in_tool_frame(links: tuple[str, ...]) -> np.ndarray:
@@ -59,7 +70,21 @@ def gripper_boxes() -> GripperBoxes:
         hand_top_above_tool_m=float(-hand[:, 2].min()) + m,
         fingers_half_m=tuple(float(v) + m for v in np.abs(fingers[:, :2]).max(axis=0)),
         fingertips_below_tool_m=float(fingers[:, 2].max()) + m,
+        hand_outline_m=_outline(hand[:, :2], m),
     )
+
+
+def _outline(xy: np.ndarray, margin_m: float, sides: int = 32) -> tuple[tuple[float, float], ...]:
+    """The convex hull of points `xy` (N, 2) and of the same turned a half turn, grown by
+    `margin_m` (Minkowski sum with a `sides`-gon circumscribing the margin's disc)."""
+    from scipy.spatial import ConvexHull
+
+    a = np.arange(sides) * 2 * np.pi / sides
+    disc = margin_m / np.cos(np.pi / sides) * np.stack([np.cos(a), np.sin(a)], axis=1)
+    both = np.concatenate([xy, -xy])
+    grown = (both[:, None, :] + disc[None, :, :]).reshape(-1, 2)
+    hull = ConvexHull(grown)  # scipy lists 2D hull vertices counter-clockwise
+    return tuple((float(x), float(y)) for x, y in grown[hull.vertices])
 
 
 GRIPPER = gripper_boxes()
