@@ -151,3 +151,18 @@ def test_unknown_key_is_refused(capture_copy: Path) -> None:
     _edit_json(capture_copy / "objects.json", lambda d: d.update(colour="red"))
     with pytest.raises(InputError, match=r"objects\.json: colour"):
         read_capture(capture_copy)
+
+
+@pytest.mark.parametrize(
+    ("method", "words"),
+    [("impact_replan", "needs live cameras"), ("impact_rehearse", "runs in trials")],
+)
+def test_methods_that_need_the_simulator_are_refused_on_captures(
+    method: str, words: str, capture_copy: Path, tmp_path: Path
+) -> None:
+    from impact.capture.plan import plan_from_captures
+
+    with pytest.raises(InputError, match=words) as info:
+        plan_from_captures(capture_copy, tmp_path / "out", method=method)
+    assert "\n" not in str(info.value)
+    assert not (tmp_path / "out").exists()

@@ -66,3 +66,13 @@ def test_a_trial_without_a_plan_says_why():
     r = run_trial(TrialRequest(scene="walled_soup", method="cf_astar", seed=0))
     assert r.status == "no_path" and r.ended is TrialEnd.NO_PLAN
     assert r.plan_message
+
+
+def test_a_rehearsed_trial_times_its_rehearsal_as_planning():
+    """`impact_rehearse` on pitcher_mug (seed 0): the plan is rehearsed once or more, the
+    stage is timed and counted in the planning time, and the trial runs to the end."""
+    r = run_trial(TrialRequest(scene="pitcher_mug", method="impact_rehearse", seed=0))
+    assert r.error is None and r.status == "found"
+    rehearse = r.stage_times_s["rehearse"]
+    assert rehearse > 0 and r.planning_time_s >= rehearse
+    assert r.ended in (TrialEnd.REACHED, TrialEnd.MISSED, TrialEnd.STUCK)

@@ -128,6 +128,11 @@ def plan_from_captures(
     chosen = METHODS[method]
     if chosen.replan:
         raise InputError(f"--method {method}: re-planning needs live cameras, not a capture")
+    if chosen.rehearse:
+        raise InputError(
+            f"--method {method}: its rehearsal runs in trials (`impact plan SCENE`, "
+            "`impact bench`), not on captures"
+        )
     if chosen.costs is CostSource.INSTRUCTION:
         raise InputError(
             f"--method {method}: its instruction is written from a scene file's reference "

@@ -32,6 +32,9 @@ class Method:
     make_planner: Callable[[], Planner]
     description: str
     replan: bool = False  # closed loop: re-observe and re-plan after every push
+    # rehearse the plan among the perceived shapes first (`sim.rehearsal`); re-plan around
+    # the objects it moved off their prediction
+    rehearse: bool = False
     # what a bench worker loads once, before its first trial of this method, so that every
     # trial it forks inherits it instead of loading it again (LAPP's sentence encoder, ~1 s)
     warm: Callable[[], None] | None = None
@@ -81,6 +84,14 @@ METHODS: dict[str, Method] = {
             CostSource.PROVIDER,
             _astar("impact_descend", descend_anywhere=True),
             "IMPACT that may fly above everything and descend at any free point (not in the paper)",
+        ),
+        Method(
+            "impact_rehearse",
+            CostSource.PROVIDER,
+            _astar("impact_rehearse"),
+            "IMPACT whose plan is first rehearsed in PyBullet among the perceived shapes and "
+            "re-planned around objects it moved off their prediction (not in the paper)",
+            rehearse=True,
         ),
         Method(
             "astar_nodir",
@@ -163,7 +174,13 @@ GROUPS: dict[str, tuple[str, ...]] = {
     ),
     "ablation": ("rrt_samecost", "rrtstar_samecost", "impact_samecost"),
 }
-GROUPS["all"] = (*GROUPS["paper"], *GROUPS["ablation"], "impact_replan", "impact_descend")
+GROUPS["all"] = (
+    *GROUPS["paper"],
+    *GROUPS["ablation"],
+    "impact_replan",
+    "impact_descend",
+    "impact_rehearse",
+)
 
 
 def check_registry() -> None:

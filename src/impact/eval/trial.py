@@ -15,6 +15,7 @@ import numpy as np
 from impact.eval.methods import METHODS, CostSource
 from impact.eval.metrics import no_motion_metrics, trial_metrics
 from impact.eval.pipeline import Stopwatch, perceive, reference_costs, trial_streams
+from impact.eval.rehearsed import rehearsed_plan
 from impact.eval.result import TrialEnd, TrialRequest, TrialResult, error_result
 from impact.planning.monitor import strays
 from impact.planning.types import PlanProblem, Push, SceneContext, ToolPose
@@ -235,6 +236,12 @@ def _run(request: TrialRequest, files: TrialFiles | None, share) -> TrialResult:
         )
         plan = planner.plan(problem, plan_rng)
         lap("plan")
+        rehearsal_s = 0.0
+        if method.rehearse and plan.found:
+            rehearsed = rehearsed_plan(problem, plan, planner, seen.voxels, config.sim, plan_rng)
+            plan, rehearsal_s = rehearsed.plan, rehearsed.seconds
+            warnings += list(rehearsed.notes)
+            lap("rehearse")
         common = dict(
             scene=spec.name,
             method=request.method,
@@ -266,7 +273,7 @@ def _run(request: TrialRequest, files: TrialFiles | None, share) -> TrialResult:
         m = trial_metrics(rollout, spec, world.gripper_distance(spec.target))
         lap("metrics")
         common |= dict(
-            planning_time_s=plan.planning_time_s + loop.replanning_time_s,
+            planning_time_s=plan.planning_time_s + loop.replanning_time_s + rehearsal_s,
             execution_duration_s=rollout.duration_s,
             primitives=[dataclasses.asdict(p) for p in loop.primitives],
             warnings=warnings,

@@ -94,8 +94,9 @@ class ContactAwareAStar:
         if opts.collision_free:
             pushable, fixed = (), others
         else:
-            pushable = tuple(n for n in others if maps.is_low_cost(n))
-            fixed = tuple(n for n in others if not maps.is_low_cost(n))
+            avoid = problem.avoid
+            pushable = tuple(n for n in others if maps.is_low_cost(n) and n not in avoid)
+            fixed = tuple(n for n in others if n not in pushable)
         goal, landing = None, None
         touch = descent_height_m(problem)
         if touch is not None:

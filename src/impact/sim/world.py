@@ -53,7 +53,7 @@ class World:
     def __init__(
         self,
         client: int,
-        spec: SceneSpec,
+        spec: SceneSpec | None,  # None: a world built from perception (`sim.rehearsal`)
         config: SimConfig,
         placements: dict[str, Placement],
         bodies: dict[str, int],
