@@ -76,11 +76,12 @@ def test_frame_k_shows_time_k_over_fps_and_there_are_floor_d_fps_plus_one(record
 
 
 def test_each_frame_carries_the_contact_of_its_interval(recorded):
-    """Frame k is rendered at step ceil(k * 240 / 25) and carries the objects touched in
+    """Frame k is rendered at step ceil(k * rate / 25) and carries the objects touched in
     the steps since frame k - 1's; contact row t is the state after step t + 1."""
     rollout, frames, _ = recorded
     box = rollout.object_names.index("box")
-    due = [math.ceil(k * 240 / 25 - 1e-9) for k in range(len(frames))]
+    rate = 1.0 / rollout.time_step_s  # physics steps per second
+    due = [math.ceil(k * rate / 25 - 1e-9) for k in range(len(frames))]
     expected = [False] + [
         bool(rollout.contact[due[k - 1] : due[k], box].any()) for k in range(1, len(frames))
     ]

@@ -202,3 +202,31 @@ def test_rollouts_join_in_time():
     assert both.pose_times_s[-1] == pytest.approx(both.duration_s)
     assert both.end is b.end and both.final_pose("box") == b.final_pose("box")
     assert both.initial_pose("box") == a.initial_pose("box")
+
+
+def test_a_world_without_visual_meshes_moves_bit_for_bit_alike_and_cannot_render():
+    """The robot without its visual meshes (worlds whose observation is shared): the same
+    execution, step for step, as with them, on a bundled scene where the tool pushes into
+    the clutter; and `observe` refuses such a world in one line."""
+    from impact.scene.loader import load_scene
+    from impact.sim.world import Waypoint, World
+
+    spec = load_scene("pitcher_mug")
+    runs = []
+    for visual in (True, False):
+        with World.create(spec, seed=1, visual=visual) as world:
+            assert world.robot.visual is visual
+            sx, sy, _ = spec.start
+            target = world.origin_position(spec.target)
+            r = world.execute(
+                [Waypoint(sx, sy, 0.04), Waypoint(float(target[0]), float(target[1]), 0.04)],
+                stop_at=spec.target,
+            )
+            runs.append(r)
+            if not visual:
+                with pytest.raises(RuntimeError, match="without the robot's visual meshes"):
+                    world.observe()
+    a, b = runs
+    assert a.end is b.end and a.contact.shape == b.contact.shape
+    assert np.array_equal(a.tool_path, b.tool_path) and np.array_equal(a.contact, b.contact)
+    assert a.poses == b.poses

@@ -38,7 +38,7 @@ def trial_streams(seed: int) -> tuple[np.random.Generator, np.random.Generator]:
 
 
 class Stopwatch:
-    """Seconds per stage: `lap(stage)` records the time since the previous lap."""
+    """Seconds per stage: `lap(stage)` adds the time since the previous lap to the stage."""
 
     def __init__(self) -> None:
         self.times: dict[str, float] = {}
@@ -46,7 +46,7 @@ class Stopwatch:
 
     def lap(self, stage: str) -> None:
         now = time.perf_counter()
-        self.times[stage] = now - self._clock
+        self.times[stage] = self.times.get(stage, 0.0) + now - self._clock  # adds up
         self._clock = now
 
     def restart(self) -> None:

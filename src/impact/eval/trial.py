@@ -199,13 +199,17 @@ def _run(request: TrialRequest, files: TrialFiles | None, share) -> TrialResult:
     spec = load_scene(request.scene)
     config = request.config
     push_rng, plan_rng = trial_streams(request.seed)
+    key = share.key_for(request.scene, request.seed, config) if share else ""
+    shared = share.load(key) if share else None
+    # A world nobody renders (its observation is shared, no video, no second look) loads
+    # the robot without its visual meshes: the same physics, some 80 ms sooner.
+    visual = shared is None or files is not None or method.replan
+    lap("observe")
     with (
-        World.create(spec, seed=request.seed, config=config.sim) as world,
+        World.create(spec, seed=request.seed, config=config.sim, visual=visual) as world,
         _pictures(files, spec, world) as pictures,
     ):
         lap("world")
-        key = share.key_for(request.scene, request.seed, config) if share else ""
-        shared = share.load(key) if share else None
         observation, voxels = shared if shared else (world.observe(), None)
         lap("observe")
         rated = None

@@ -2,7 +2,12 @@
 
 from __future__ import annotations
 
+import hashlib
 import math
+import os
+import re
+import tempfile
+from functools import cache
 from pathlib import Path
 
 import numpy as np
@@ -27,12 +32,46 @@ def gripper_down(yaw: float) -> tuple[float, float, float, float]:
     return tuple(pb.getQuaternionFromEuler((math.pi, 0.0, yaw)))
 
 
-class Panda:
-    """A fixed-base Panda at the world origin, commanded through its tool centre."""
+def _panda_urdf() -> Path:
+    return Path(pybullet_data.getDataPath()) / "franka_panda" / "panda.urdf"
 
-    def __init__(self, client: int):
+
+@cache
+def collision_only_urdf() -> Path | None:
+    """pybullet_data's Panda without its visual meshes (the same links, joints, inertias and
+    collision meshes, by absolute path), for worlds nobody renders: loading it takes about
+    20 ms against 70-100 ms with the visual meshes. Written once to
+    `$IMPACT_CACHE_DIR/robot` (else ~/.cache/impact/robot) under a name from its content;
+    None when that folder cannot be written (the full model is loaded instead)."""
+    src = _panda_urdf()
+    text = re.sub(r"\s*<visual>.*?</visual>", "", src.read_text(), flags=re.S)
+    text = text.replace("package://meshes", str(src.parent / "meshes"))
+    root = os.environ.get("IMPACT_CACHE_DIR")
+    folder = (Path(root) if root else Path.home() / ".cache" / "impact") / "robot"
+    digest = hashlib.sha256(text.encode()).hexdigest()[:16]
+    path = folder / f"panda_collision_{digest}.urdf"
+    if path.is_file():
+        return path
+    try:
+        folder.mkdir(parents=True, exist_ok=True)
+        fd, tmp = tempfile.mkstemp(dir=folder, suffix=".urdf")
+        with os.fdopen(fd, "w") as f:
+            f.write(text)
+        os.replace(tmp, path)
+    except OSError:
+        return None
+    return path
+
+
+class Panda:
+    """A fixed-base Panda at the world origin, commanded through its tool centre. With
+    `visual=False` it has no visual meshes (its physics is the same): such a world cannot
+    be rendered."""
+
+    def __init__(self, client: int, visual: bool = True):
         self.client = client
-        urdf = Path(pybullet_data.getDataPath()) / "franka_panda" / "panda.urdf"
+        urdf = _panda_urdf() if visual else (collision_only_urdf() or _panda_urdf())
+        self.visual = urdf == _panda_urdf()
         self.body = pb.loadURDF(
             str(urdf),
             basePosition=(0.0, 0.0, 0.0),

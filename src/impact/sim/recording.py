@@ -1,10 +1,11 @@
 """Front-camera frames during execution, at a fixed rate of simulated time (trial videos).
 
 Frame k shows the world at simulated time k / fps, counted from the start of the trial's
-first execution: it is rendered at the first 240 Hz physics step at or after that time (at
-most one step, 4.2 ms, later). An execution lasting D seconds in all (`Rollout.duration_s`,
-closed-loop parts joined) therefore has `frame_count(D) = floor(D * fps) + 1` frames: frame
-0 is the scene before the robot moves, and a trial without a plan has that one frame.
+first execution: it is rendered at the first physics step at or after that time (at most
+one step, `SimConfig.time_step_s`, later). An execution lasting D seconds in all
+(`Rollout.duration_s`, closed-loop parts joined) therefore has `frame_count(D) =
+floor(D * fps) + 1` frames: frame 0 is the scene before the robot moves, and a trial
+without a plan has that one frame.
 
 Each frame carries the objects any robot link touched in a physics step since the previous
 frame (the execution's contact rows, ORed over the frame's interval), so a contact shorter

@@ -109,7 +109,7 @@ def rehearse(
             numSolverIterations=config.solver_iterations, physicsClientId=client
         )
         table = _spawn_table(client)
-        robot = Panda(client)
+        robot = Panda(client, visual=False)
         bodies = {h.name: _spawn_hull(client, h) for h in hulls}
         world = World(client, None, config, {}, bodies, robot, table, seed=0)
         robot.reset_to((start[0], start[1], config.start_height_m), start[2])

@@ -83,8 +83,11 @@ class World:
         seed: int = 0,
         config: SimConfig | None = None,
         cache_dir: Path | None = None,
+        visual: bool = True,
     ) -> World:
-        """Spawn the scene with the seed's pose jitter, put the arm at the start, settle."""
+        """Spawn the scene with the seed's pose jitter, put the arm at the start, settle.
+        With `visual=False` the robot has no visual meshes: the same physics, faster to
+        build, but `observe` refuses (a trial whose observation is shared, `eval.trial`)."""
         config = config or SimConfig()
         rng = np.random.default_rng(seed)
         poses = jittered_poses(spec, rng, config.jitter_xy_m, config.jitter_yaw_deg, cache_dir)
@@ -98,7 +101,7 @@ class World:
                 numSolverIterations=config.solver_iterations, physicsClientId=client
             )
             table = _spawn_table(client)
-            robot = Panda(client)
+            robot = Panda(client, visual=visual)
             bodies = {name: _spawn_object(client, pl, cache_dir) for name, pl in placements.items()}
             world = cls(client, spec, config, placements, bodies, robot, table, seed)
             sx, sy, syaw = spec.start
@@ -201,6 +204,8 @@ class World:
 
     def observe(self) -> Observation:
         """Render every configured camera (front camera first)."""
+        if not self.robot.visual:
+            raise RuntimeError("this world was built without the robot's visual meshes")
         order = (*self.object_names, TABLE_LABEL, ROBOT_LABEL)
         by_body = self.labels_by_body()
         frames = tuple(render(self.client, c, by_body, order) for c in self.config.cameras)
@@ -246,6 +251,7 @@ def warm_mesh_cache(spec: SceneSpec | None = None, cache_dir: Path | None = None
     try:
         if "robot" not in _WARM:
             Panda(client)
+            Panda(client, visual=False)
             _WARM.add("robot")
         for urdf in sorted(urdfs):
             pb.loadURDF(urdf, flags=pb.URDF_USE_INERTIA_FROM_FILE, physicsClientId=client)
