@@ -98,3 +98,18 @@ def test_the_motion_cost_distance_is_ompls_own_bit_for_bit():
             a[i], b[i] = float(p[i]), float(q[i])
         dx, dy, dz = a[0] - b[0], a[1] - b[1], a[2] - b[2]
         assert math.sqrt(dx * dx + dy * dy + dz * dz) == space.distance(a, b)
+
+
+def test_without_costs_ompls_length_objective_plans_the_same_path(problem, monkeypatch):
+    """Collision-free RRT* (no cost anywhere) with OMPL's C++ path-length objective and
+    with the Python objective of cost-weighted length: the same path and cost, state for
+    state, for two seeds."""
+    from impact.planning import sampling
+
+    options = SamplingOptions("cf_rrtstar", "rrtstar", iterations=600, collision_free=True)
+    fast = [plan(problem, options, seed) for seed in (1, 2)]
+    monkeypatch.setattr(sampling, "LENGTH_WHEN_COST_FREE", False)
+    slow = [plan(problem, options, seed) for seed in (1, 2)]
+    for a, b in zip(fast, slow, strict=True):
+        assert a.status is PlanStatus.FOUND
+        assert a.waypoints == b.waypoints and a.cost == b.cost

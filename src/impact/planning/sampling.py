@@ -168,6 +168,11 @@ def build_grids(
     return _Grids(origin, g.cell_m, blocked, cost, pts)
 
 
+# With no cost anywhere, RRT* uses OMPL's path-length objective (False: always the Python
+# objective; the tests compare the two).
+LENGTH_WHEN_COST_FREE = True
+
+
 def _solve_in_child(
     conn, grids: _Grids, start, opts: SamplingOptions, seed: int, time_s: float, parent: int
 ):
@@ -253,7 +258,13 @@ def _solve_in_child(
 
         weight = float(opts.path_cost_weight)
         seen: dict[tuple[float, float, float], float] = {}  # a state's cost, by its position
-        objective = Objective(si)
+        if LENGTH_WHEN_COST_FREE and (weight == 0.0 or not any(cost)):
+            # Every motion costs its length: OMPL's own objective, in C++, gives the same
+            # costs bit for bit (the distance above is OMPL's) and so the same tree, at a
+            # fraction of the time (collision-free and same-cost RRT*; tested).
+            objective = ob.PathLengthOptimizationObjective(si)
+        else:
+            objective = Objective(si)
         ss.setOptimizationObjective(objective)
         planner = og.RRTstar(si) if opts.algorithm == "rrtstar" else og.RRT(si)
         ss.setPlanner(planner)
