@@ -29,7 +29,8 @@ def main() -> int:
     parser.add_argument("--scenes", default=",".join(bundled_scene_names()))
     parser.add_argument("--json")
     args = parser.parse_args()
-    methods = resolve_methods(args.methods)
+    # A rehearsed method plans as its A* does; its rehearsal happens in the trial.
+    methods = tuple(m for m in resolve_methods(args.methods) if not METHODS[m].rehearse)
     records = []
     for name in args.scenes.split(","):
         spec, maps, context = seed0_maps(name)

@@ -18,7 +18,18 @@ import sys
 from datetime import datetime
 from pathlib import Path
 
-STAGES = ("world", "observe", "costs", "fusion", "cost_maps", "plan", "execute", "metrics")
+STAGES = (
+    "world",
+    "observe",
+    "costs",
+    "fusion",
+    "cost_maps",
+    "plan",
+    "rehearse",  # impact_rehearse only
+    "execute",
+    "replan_perception",  # impact_replan only
+    "metrics",
+)
 
 
 def _runs(db: sqlite3.Connection) -> list[str]:
@@ -49,18 +60,19 @@ def main() -> int:
         print(f"# {folder}")
         for line in _runs(db):
             print(line)
-        header = "".join(f"{s:>10}" for s in STAGES)
+        widths = [max(10, len(s) + 1) for s in STAGES]
+        header = "".join(f"{s:>{w}}" for s, w in zip(STAGES, widths, strict=True))
         print(f"{'method':<18}{'trials':>7}{header}   sum  shared")
         every: list[dict[str, float]] = []
         for method, rows in sorted(by_method.items()):
             every += rows
             means = [statistics.fmean(r.get(s, 0.0) for r in rows) for s in STAGES]
             shared = sum(r.get("fusion", 1.0) == 0.0 for r in rows)
-            cells = "".join(f"{m:>10.3f}" for m in means)
+            cells = "".join(f"{m:>{w}.3f}" for m, w in zip(means, widths, strict=True))
             print(f"{method:<18}{len(rows):>7}{cells}{sum(means):>6.2f}{shared:>8}")
         means = [statistics.fmean(r.get(s, 0.0) for r in every) for s in STAGES]
         shared = sum(r.get("fusion", 1.0) == 0.0 for r in every)
-        cells = "".join(f"{m:>10.3f}" for m in means)
+        cells = "".join(f"{m:>{w}.3f}" for m, w in zip(means, widths, strict=True))
         print(f"{'all':<18}{len(every):>7}{cells}{sum(means):>6.2f}{shared:>8}")
         db.close()
     return 0

@@ -8,6 +8,7 @@ import numpy as np
 import pytest
 
 from impact.eval import rehearsed as module
+from impact.planning.config import MotionConfig
 from impact.planning.types import PlanResult, PlanStatus, Push, ToolWaypoint
 from impact.sim.rollout import ExecutionEnd, ObjectPose, Rollout
 
@@ -26,6 +27,7 @@ class _Problem:
     maps: object = dataclasses.field(default_factory=_Maps)
     start: ToolWaypoint = START
     avoid: frozenset = frozenset()
+    motion: MotionConfig = dataclasses.field(default_factory=MotionConfig)
 
 
 def _plan(tag: float) -> PlanResult:
@@ -47,22 +49,19 @@ class _Planner:
         return _plan(0.31 + 0.01 * len(self.asked))
 
 
-def _rollout(box_dx: float, end: ExecutionEnd) -> Rollout:
+def _rollout(box_dx: float, end: ExecutionEnd, glass_dx: float = 0.0, touched=()) -> Rollout:
     names = ("target", "glass", "box", "bag")
     first = tuple(ObjectPose((0.5, 0.0, 0.05), (0, 0, 0, 1)) for _ in names)
-    last = tuple(
-        ObjectPose((0.5 + (box_dx if n == "box" else 0.0), 0.0, 0.05), (0, 0, 0, 1)) for n in names
-    )
-    return Rollout(
-        end,
-        0.01,
-        names,
-        np.zeros((1, 4), bool),
-        np.zeros((1, 4)),
-        np.array([0.0, 0.01]),
-        (first, last),
-        2,
-    )
+    dx = {"box": box_dx, "glass": glass_dx}
+    last = tuple(ObjectPose((0.5 + dx.get(n, 0.0), 0.0, 0.05), (0, 0, 0, 1)) for n in names)
+    contact = np.array([[n in touched for n in names]])
+    return Rollout(end, 0.01, names, contact, np.zeros((1, 4)), np.array([0.0, 0.01]),
+                   (first, last), 2)  # fmt: skip
+
+
+@dataclasses.dataclass(frozen=True)
+class _Hull:
+    name: str
 
 
 @pytest.fixture()
@@ -74,7 +73,7 @@ def scripted(monkeypatch):
         return script[round(waypoints[0].x, 2)]
 
     monkeypatch.setattr(module, "rehearse", rehearse)
-    monkeypatch.setattr(module, "perceived_hulls", lambda voxels: ())
+    monkeypatch.setattr(module, "perceived_hulls", lambda voxels: (_Hull("target"),))
     return script
 
 
@@ -103,3 +102,40 @@ def test_with_no_plan_around_it_the_first_plan_runs(scripted):
     out = module.rehearsed_plan(_Problem(), _plan(0.3), planner, None, None, None)
     assert out.plan.waypoints[0].x == 0.3
     assert out.notes[-1] == "no rehearsed plan passed; ran the first plan"
+
+
+def test_a_guarded_object_moved_with_no_stray_avoids_what_the_gripper_touched(scripted):
+    """The box lands as predicted but the glass moves 5 cm: nothing strayed, so the bag,
+    which the gripper touched, is avoided next; that plan passes."""
+    scripted[0.3] = _rollout(0.05, ExecutionEnd.TOUCHED, glass_dx=0.05, touched=("bag",))
+    scripted[0.32] = _rollout(0.05, ExecutionEnd.TOUCHED)
+    planner = _Planner()
+    out = module.rehearsed_plan(_Problem(), _plan(0.3), planner, None, None, None)
+    assert planner.asked == [frozenset({"bag"})] and out.plan.waypoints[0].x == 0.32
+    assert "'glass' moved 5.0 cm" in out.notes[0]
+
+
+def test_after_the_last_rehearsal_fails_the_first_plan_runs(scripted):
+    """Three rehearsals, each straying a different way (box, then bag touched): two
+    re-plans, then the first plan runs."""
+    scripted[0.3] = _rollout(0.20, ExecutionEnd.STUCK)
+    scripted[0.32] = _rollout(0.05, ExecutionEnd.STUCK, touched=("bag",))
+    scripted[0.33] = _rollout(0.05, ExecutionEnd.STUCK, touched=("bag",))
+    planner = _Planner()
+    out = module.rehearsed_plan(_Problem(), _plan(0.3), planner, None, None, None)
+    assert planner.asked == [frozenset({"box"}), frozenset({"box", "bag"})]
+    assert out.plan.waypoints[0].x == 0.3
+    assert [n.split(":")[0] for n in out.notes] == [
+        "rehearsal 1 failed",
+        "rehearsal 2 failed",
+        "rehearsal 3 failed",
+        "no rehearsed plan passed; ran the first plan",
+    ]
+
+
+def test_without_a_perceived_target_nothing_is_rehearsed(scripted, monkeypatch):
+    monkeypatch.setattr(module, "perceived_hulls", lambda voxels: (_Hull("box"),))
+    planner = _Planner()
+    out = module.rehearsed_plan(_Problem(), _plan(0.3), planner, None, None, None)
+    assert out.plan.waypoints[0].x == 0.3 and planner.asked == []
+    assert out.notes == ("no rehearsal: the target has no perceived shape; ran the plan",)

@@ -73,6 +73,8 @@ def test_a_rehearsed_trial_times_its_rehearsal_as_planning():
     stage is timed and counted in the planning time, and the trial runs to the end."""
     r = run_trial(TrialRequest(scene="pitcher_mug", method="impact_rehearse", seed=0))
     assert r.error is None and r.status == "found"
-    rehearse = r.stage_times_s["rehearse"]
-    assert rehearse > 0 and r.planning_time_s >= rehearse
+    stages = r.stage_times_s
+    assert stages["rehearse"] > 0.05  # a PyBullet world built and the plan run in it
+    # planning = the first plan + the rehearsals with their re-plans
+    assert r.planning_time_s == pytest.approx(stages["plan"] + stages["rehearse"], abs=0.02)
     assert r.ended in (TrialEnd.REACHED, TrialEnd.MISSED, TrialEnd.STUCK)

@@ -521,12 +521,15 @@ def test_moves_that_may_not_press_deeper_never_brush_a_pushable_object():
         assert solve(maps, start, config=strict).status is PlanStatus.NO_PATH
 
 
-def test_an_avoided_object_is_neither_pushed_nor_touched(wall_maps):
-    """The soft box in the wall's gap, pushed without `avoid`, is a fixed obstacle with it:
-    the plan takes the detour round the wall's end, and the hand never covers the box."""
-    problem = PlanProblem(wall_maps, WALL_START, motion=BASE_ONLY, avoid=frozenset({"box"}))
+@pytest.mark.parametrize("motion", [BASE_ONLY, MotionConfig()], ids=["base", "raised"])
+def test_an_avoided_object_is_neither_pushed_nor_passed_over(wall_maps, motion):
+    """The soft box in the wall's gap (0.09 m tall: at the raised height of 0.10 m the
+    fingertips pass over it) is a fixed obstacle with `avoid` at either height: the plan
+    takes the detour round the wall's end, and the tool never crosses the box."""
+    problem = PlanProblem(wall_maps, WALL_START, motion=motion, avoid=frozenset({"box"}))
     result = ContactAwareAStar(IMPACT).plan(problem, np.random.default_rng(0))
     assert result.status is PlanStatus.FOUND
     assert not any(isinstance(p, Push) for p in result.primitives)
     box = wall_maps.footprints["box"]
-    assert not any(box[c] for c in cells_on_path(wall_maps, result) if 0 <= c[0] < S[0])
+    crossed = [c for c in cells_on_path(wall_maps, result) if 0 <= c[0] < S[0] and box[c]]
+    assert crossed == []

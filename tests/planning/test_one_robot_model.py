@@ -85,9 +85,13 @@ def test_the_arm_alone_blocks_beside_the_tall_post():
 
 def test_the_hand_footprint_is_its_outline_not_its_box():
     """At yaw 0 the footprint covers the cell 3 cm beside the tool at the hand's middle and
-    not the cell 3 cm beside it 10 cm out, where only the box's corner is; at every yaw it
-    is inside the box's footprint and holds the fingers' footprint."""
+    not the cell 3 cm beside it 10 cm out, where only the box's corner is. At every yaw it
+    covers every cell whose centre the URDF's hand hulls cover seen from above (either way
+    round), and it holds the fingers' footprint."""
+    from scipy.spatial import Delaunay
+
     from impact.planning.gripper import GripperFootprint
+    from impact.robot.hand import HAND_LINK, _in_tool_frame
 
     outline, box = GripperFootprint(), GripperFootprint(hand_outline=None)
     k = outline.kernel(0.0, CELL)
@@ -95,10 +99,18 @@ def test_the_hand_footprint_is_its_outline_not_its_box():
     assert k[r + 3, r] and k[r - 3, r]  # x = ±0.03 m, y = 0
     assert not k[r + 3, r + 10] and not k[r - 3, r - 10]  # x = ±0.03 m, y = ±0.10 m
     assert box.kernel(0.0, CELL)[r + 3, r + 10]
+    hand = _in_tool_frame((HAND_LINK,))[:, :2]
+    hulls = (Delaunay(hand), Delaunay(-hand))
+    offs = (np.arange(2 * r + 1) - r) * CELL
+    dx, dy = np.meshgrid(offs, offs, indexing="ij")
     for b in range(12):
         yaw = b * math.pi / 12
-        ko, kb = outline.kernel(yaw, CELL), box.kernel(yaw, CELL)
+        c, s = math.cos(yaw), math.sin(yaw)
+        local = np.stack([c * dx + s * dy, -s * dx + c * dy], axis=-1).reshape(-1, 2)
+        real = np.logical_or.reduce([h.find_simplex(local) >= 0 for h in hulls])
+        ko = outline.kernel(yaw, CELL)
+        assert ko.ravel()[real].all()
+        assert ko.sum() < box.kernel(yaw, CELL).sum()
         kf = outline.kernel(yaw, CELL, fingers=True)
-        assert not (ko & ~kb).any()
         pad = (ko.shape[0] - kf.shape[0]) // 2
         assert not (np.pad(kf, pad) & ~ko).any()

@@ -227,6 +227,7 @@ def test_a_world_without_visual_meshes_moves_bit_for_bit_alike_and_cannot_render
                 with pytest.raises(RuntimeError, match="without the robot's visual meshes"):
                     world.observe()
     a, b = runs
+    assert a.contact.any()  # the tool did meet the clutter
     assert a.end is b.end and a.contact.shape == b.contact.shape
     assert np.array_equal(a.tool_path, b.tool_path) and np.array_equal(a.contact, b.contact)
     assert a.poses == b.poses

@@ -194,6 +194,8 @@ def check_registry() -> None:
                 f"method {m.id}: cost source {m.costs} does not fit a planner that "
                 f"{'allows' if planner.allows_contact else 'forbids'} contact"
             )
+        if m.rehearse and not isinstance(planner, ContactAwareAStar):
+            raise AssertionError(f"method {m.id}: only the A* family re-plans around objects")
     for method, counterpart in COLLISION_FREE_COUNTERPART.items():
         if METHODS[method].costs is not CostSource.PROVIDER:
             raise AssertionError(f"pair {method}: it takes no provider costs")

@@ -15,11 +15,14 @@ import time
 from collections import defaultdict
 from dataclasses import dataclass
 
-from impact.perception.fusion import LabelledVoxels
+import numpy as np
+from scipy.spatial import ConvexHull, QhullError
+
+from impact.perception.fusion import TABLE, LabelledVoxels
 from impact.planning.protocol import Planner
 from impact.planning.types import PlanProblem, PlanResult, Push
 from impact.sim.config import SimConfig
-from impact.sim.rehearsal import RehearsalVerdict, perceived_hulls, rehearse
+from impact.sim.rehearsal import PerceivedHull, RehearsalVerdict, rehearse
 from impact.sim.world import Waypoint
 
 MAX_REHEARSALS = 3
@@ -32,6 +35,53 @@ class Rehearsed:
     plan: PlanResult
     seconds: float
     notes: tuple[str, ...]
+
+
+SIDE_CELLS = 0.45  # a hull reaches this many cells beside its outer voxel centres
+
+
+def perceived_hulls(voxels: LabelledVoxels) -> tuple[PerceivedHull, ...]:
+    """Every seen object as the convex hull of its voxels: ±`SIDE_CELLS` of a cell beside
+    each voxel centre (objects in neighbouring cells do not overlap), ±half a cell up and
+    down; an object whose lowest voxel is in the first layer above the table's stands on
+    it and reaches down to z = 0, one resting on another keeps its own bottom. Objects no
+    camera saw, and slivers without volume, have none."""
+    g = voxels.grid
+    h, v = SIDE_CELLS * g.cell_m, 0.5 * g.cell_m
+    corners = np.array([(a * h, b * h, c * v) for a in (-1, 1) for b in (-1, 1) for c in (-1, 1)])
+    table_top = g.origin[2] + 2 * g.cell_m  # the table's voxel layer and the one above it
+    out = []
+    for k, name in enumerate(voxels.names):
+        if name == TABLE or name in voxels.missing:
+            continue
+        idx = np.argwhere(voxels.labels == k)
+        if len(idx) == 0:
+            continue
+        centres = np.asarray(g.origin) + (idx + 0.5) * g.cell_m
+        pts = (centres[:, None, :] + corners[None, :, :]).reshape(-1, 3)
+        if pts[:, 2].min() <= table_top:
+            floor = pts.copy()
+            floor[:, 2] = 0.0
+            pts = np.concatenate([np.maximum(pts, [-np.inf, -np.inf, 0.0]), floor])
+        pts = np.unique(np.round(pts, 6), axis=0)
+        try:
+            hull = ConvexHull(pts)
+        except QhullError:  # a flat sliver: no volume to push
+            continue
+        vertices = pts[hull.vertices]
+        out.append(PerceivedHull(name, vertices, float(hull.volume), _centroid(pts, hull)))
+    return tuple(out)
+
+
+def _centroid(pts: np.ndarray, hull: ConvexHull) -> np.ndarray:
+    """The volume centroid (3,) [m] of a convex hull: tetrahedra from an inner point."""
+    inner = pts[hull.vertices].mean(axis=0)
+    tri = pts[hull.simplices]  # (F, 3, 3)
+    vol = np.abs(
+        np.einsum("ij,ij->i", tri[:, 0] - inner, np.cross(tri[:, 1] - inner, tri[:, 2] - inner))
+    )
+    cent = (inner + tri.sum(axis=1)) / 4.0
+    return (cent * vol[:, None]).sum(axis=0) / vol.sum()
 
 
 def predicted_displacements(plan: PlanResult) -> dict[str, tuple[float, float]]:
@@ -50,15 +100,18 @@ def rehearsed_plan(
     planner: Planner,
     voxels: LabelledVoxels,
     sim: SimConfig,
-    rng,
+    rng: np.random.Generator,
 ) -> Rehearsed:
     """Rehearse `plan` (found) and re-plan around what it disturbed; see the module doc."""
     t0 = time.perf_counter()
     maps = problem.maps
     hulls = perceived_hulls(voxels)
     guarded = maps.high_cost_objects
-    start = (problem.start.x, problem.start.y, problem.start.yaw)
+    start = (problem.start.x, problem.start.y, problem.motion.approach_height_m, problem.start.yaw)
     notes: list[str] = []
+    if maps.target not in {h.name for h in hulls}:
+        note = "no rehearsal: the target has no perceived shape; ran the plan"
+        return Rehearsed(plan, time.perf_counter() - t0, (note,))
     avoid: set[str] = set(problem.avoid)
     current = plan
     for k in range(MAX_REHEARSALS):

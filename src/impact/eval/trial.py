@@ -199,11 +199,12 @@ def _run(request: TrialRequest, files: TrialFiles | None, share) -> TrialResult:
     spec = load_scene(request.scene)
     config = request.config
     push_rng, plan_rng = trial_streams(request.seed)
+    lap("world")  # the scene file is part of building the world (the lap adds up)
     key = share.key_for(request.scene, request.seed, config) if share else ""
     shared = share.load(key) if share else None
     # A world nobody renders (its observation is shared, no video, no second look) loads
-    # the robot without its visual meshes: the same physics, some 80 ms sooner.
-    visual = shared is None or files is not None or method.replan
+    # the robot without its visual meshes: the same physics, some 50 ms sooner.
+    visual = shared is None or files is not None or method.replan or config.sim.gui
     lap("observe")
     with (
         World.create(spec, seed=request.seed, config=config.sim, visual=visual) as world,
@@ -240,10 +241,11 @@ def _run(request: TrialRequest, files: TrialFiles | None, share) -> TrialResult:
         )
         plan = planner.plan(problem, plan_rng)
         lap("plan")
-        rehearsal_s = 0.0
+        planning_s = plan.planning_time_s
         if method.rehearse and plan.found:
+            # Its seconds hold the rehearsals and every re-plan among them.
             rehearsed = rehearsed_plan(problem, plan, planner, seen.voxels, config.sim, plan_rng)
-            plan, rehearsal_s = rehearsed.plan, rehearsed.seconds
+            plan, planning_s = rehearsed.plan, planning_s + rehearsed.seconds
             warnings += list(rehearsed.notes)
             lap("rehearse")
         common = dict(
@@ -277,7 +279,7 @@ def _run(request: TrialRequest, files: TrialFiles | None, share) -> TrialResult:
         m = trial_metrics(rollout, spec, world.gripper_distance(spec.target))
         lap("metrics")
         common |= dict(
-            planning_time_s=plan.planning_time_s + loop.replanning_time_s + rehearsal_s,
+            planning_time_s=planning_s + loop.replanning_time_s,
             execution_duration_s=rollout.duration_s,
             primitives=[dataclasses.asdict(p) for p in loop.primitives],
             warnings=warnings,

@@ -89,7 +89,8 @@ class ContactAwareAStar:
         opts, cfg, maps = self.options, problem.config, problem.maps
         height = problem.motion.travel_height_m
         values = maps.M_prime if opts.map_kind is MapKind.M_PRIME else maps.M
-        under = objects_under(maps, height)
+        # An object to avoid is an obstacle at every height, low ones too.
+        under = objects_under(maps, height) - problem.avoid
         others = tuple(n for n in maps.names if n != maps.target and n not in under)
         if opts.collision_free:
             pushable, fixed = (), others
@@ -114,7 +115,7 @@ def _last_descent(maps, values, pushable, fixed, problem: PlanProblem, touch_m: 
     nothing; and per pushable object (in `pushable`'s order) its own per-bin flat lists of
     cells where the gripper or arm at touch height would meet it at zero displacement (None
     for an object that stays below the fingertips even there)."""
-    under = objects_under(maps, touch_m)
+    under = objects_under(maps, touch_m) - problem.avoid
     below = tuple(n for n in pushable if n not in under)
     layers = build_layers(
         maps,

@@ -2,7 +2,7 @@
 
 The hand is its outline seen from above and the closed fingers their box, both from the
 URDF's hulls with PyBullet's collision margin (`impact.robot.hand.GRIPPER`): at tool yaw 0
-the hand reaches x within ±0.033 m at its middle, ±0.017 m at its ends, and y within
+the hand reaches x within ±0.033 m at its middle, ±0.019 m at 0.10 m out, and y within
 ±0.105 m of the tool centre (the hand's long side is the tool's y axis); the fingers cover
 ±0.012 by ±0.027 m. The reference implementation uses 16 x 4 cells at 1 cm for its gripper.
 The arm above the hand does not turn with the yaw and is not a footprint: it is

@@ -148,8 +148,9 @@ class PlanProblem:
     motion: MotionConfig = field(default_factory=MotionConfig)
     budget: Budget = field(default_factory=Budget)
     context: SceneContext | None = None  # only LAPP reads it
-    # Objects the A* family treats as fixed obstacles whatever their cost: neither pushed
-    # nor brushed (a plan rehearsal found them moved off their prediction; eval/trial.py).
+    # Objects the A* family treats as fixed obstacles whatever their cost and height:
+    # neither pushed nor brushed nor passed over (a rehearsal found them moved off their
+    # prediction; eval/rehearsed.py). The sampling planners ignore it.
     avoid: frozenset[str] = frozenset()
 
 

@@ -7,12 +7,12 @@ axis (half extents the larger of the two sides), grown by PyBullet's collision m
 the simulator meets them, and they turn with the yaw, unlike the arm above them
 (`impact.robot.occupancy`).
 
-Seen from above the hand is not a box: it is 6.3 cm wide at its middle and narrows to about
-3.2 cm at its ends, 10 cm out. Its footprint on the map is therefore its outline
+Seen from above the hand is not a box: grown by the margin it is 6.5 cm wide at its middle
+and narrows to 3.8 cm at 10 cm out. Its footprint on the map is therefore its outline
 (`GripperBoxes.hand_outline_m`): the convex hull of the hand's hulls projected on the tool's
 xy plane together with the same turned a half turn (the planners' yaws are meaningful modulo
 π and the executor picks which), grown by the collision margin. The box's corners stand
-up to 1.7 cm beyond it, where a planner would call the target touched and the real hand
+1.4 cm beyond it, where a planner would call the target touched and the real hand
 passes by.
 """
 

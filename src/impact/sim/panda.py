@@ -5,10 +5,10 @@ from __future__ import annotations
 import hashlib
 import math
 import os
-import re
 import tempfile
 from functools import cache
 from pathlib import Path
+from xml.etree import ElementTree
 
 import numpy as np
 import pybullet_data
@@ -40,27 +40,51 @@ def _panda_urdf() -> Path:
 def collision_only_urdf() -> Path | None:
     """pybullet_data's Panda without its visual meshes (the same links, joints, inertias and
     collision meshes, by absolute path), for worlds nobody renders: loading it takes about
-    20 ms against 70-100 ms with the visual meshes. Written once to
-    `$IMPACT_CACHE_DIR/robot` (else ~/.cache/impact/robot) under a name from its content;
-    None when that folder cannot be written (the full model is loaded instead)."""
+    20 ms against 70-100 ms with the visual meshes. PyBullet draws such links with their
+    collision meshes, so renders of it differ (`World.observe` refuses). Written once to
+    `$IMPACT_CACHE_DIR/robot` (else ~/.cache/impact/robot), readable by all, under a name
+    from its content; None when that folder cannot be written (the full model is loaded
+    instead). The answer is kept for the life of the process."""
     src = _panda_urdf()
-    text = re.sub(r"\s*<visual>.*?</visual>", "", src.read_text(), flags=re.S)
-    text = text.replace("package://meshes", str(src.parent / "meshes"))
+    tree = ElementTree.parse(src)
+    for link in tree.getroot().iter("link"):
+        for visual in link.findall("visual"):
+            link.remove(visual)
+    for mesh in tree.getroot().iter("mesh"):
+        name = mesh.get("filename", "")
+        if name.startswith("package://"):
+            mesh.set("filename", str(src.parent / name.removeprefix("package://")))
+    text = ElementTree.tostring(tree.getroot(), encoding="unicode")
     root = os.environ.get("IMPACT_CACHE_DIR")
     folder = (Path(root) if root else Path.home() / ".cache" / "impact") / "robot"
     digest = hashlib.sha256(text.encode()).hexdigest()[:16]
     path = folder / f"panda_collision_{digest}.urdf"
-    if path.is_file():
-        return path
     try:
+        if path.is_file() and path.read_text() == text:
+            return path
         folder.mkdir(parents=True, exist_ok=True)
         fd, tmp = tempfile.mkstemp(dir=folder, suffix=".urdf")
-        with os.fdopen(fd, "w") as f:
-            f.write(text)
-        os.replace(tmp, path)
     except OSError:
         return None
+    try:
+        with os.fdopen(fd, "w") as f:
+            f.write(text)
+        os.chmod(tmp, 0o644)
+        os.replace(tmp, path)
+    except OSError:
+        Path(tmp).unlink(missing_ok=True)
+        return None
     return path
+
+
+def _load(client: int, urdf: Path) -> int:
+    return pb.loadURDF(
+        str(urdf),
+        basePosition=(0.0, 0.0, 0.0),
+        useFixedBase=True,
+        flags=pb.URDF_USE_SELF_COLLISION_EXCLUDE_ALL_PARENTS,
+        physicsClientId=client,
+    )
 
 
 class Panda:
@@ -70,15 +94,16 @@ class Panda:
 
     def __init__(self, client: int, visual: bool = True):
         self.client = client
-        urdf = _panda_urdf() if visual else (collision_only_urdf() or _panda_urdf())
-        self.visual = urdf == _panda_urdf()
-        self.body = pb.loadURDF(
-            str(urdf),
-            basePosition=(0.0, 0.0, 0.0),
-            useFixedBase=True,
-            flags=pb.URDF_USE_SELF_COLLISION_EXCLUDE_ALL_PARENTS,
-            physicsClientId=client,
-        )
+        light = None if visual else collision_only_urdf()
+        self.body = -1
+        if light is not None:
+            try:
+                self.body = _load(client, light)
+            except pb.error:  # an unreadable file: the full model does the same
+                self.body = -1
+        self.visual = self.body < 0
+        if self.visual:
+            self.body = _load(client, _panda_urdf())
         # PyBullet's null-space IK wants limits and rest poses for every movable joint
         # (arm and fingers); with shorter lists it silently ignores them all.
         info = [pb.getJointInfo(self.body, j, physicsClientId=client) for j in ARM_JOINTS]

@@ -95,6 +95,8 @@ class CameraRecorder:
         """Before an execution's first step: the first time, render frame 0."""
         if self._started:
             return
+        if not world.robot.visual:
+            raise RuntimeError("this world was built without the robot's visual meshes")
         self._started = True
         self._objects = world.object_names
         self._labels = (*world.object_names, TABLE_LABEL, ROBOT_LABEL)

@@ -1,10 +1,10 @@
 """Rehearsing a plan before it runs: the same Panda and controller in a PyBullet world built
-from what perception saw (issue 11: "a push model checked against physics on the
-perceived geometry").
+from what perception saw, a check of pushes against physics on the perceived geometry.
 
-Each perceived object is one rigid convex body, the hull of its labelled voxels from the
-table up, with a mass from its hull's volume and one set of contact coefficients for every
-object: the planner knows neither the real shapes nor the masses nor the materials. The
+Each perceived object is one rigid convex body (`PerceivedHull`, built from the labelled
+voxels by `eval.rehearsed.perceived_hulls`), with a mass from its hull's volume and one
+set of contact coefficients for every object: the planner knows neither the real shapes
+nor the masses nor the materials. The
 simulator's own scene (poses, meshes, masses) is never read. The rehearsal world runs the
 executor's `run_waypoints` on the plan's waypoints and returns its `Rollout`;
 `RehearsalVerdict.of` judges it against what the plan predicted.
@@ -17,14 +17,12 @@ from collections.abc import Mapping, Sequence
 from dataclasses import dataclass
 
 import numpy as np
-from scipy.spatial import ConvexHull, QhullError
 
-from impact.perception.fusion import TABLE, LabelledVoxels
 from impact.sim._pybullet import pb
 from impact.sim.config import SimConfig
 from impact.sim.panda import Panda
 from impact.sim.rollout import ExecutionEnd, Rollout
-from impact.sim.world import Waypoint, World, _spawn_table
+from impact.sim.world import Waypoint, World, spawn_table
 
 DENSITY_KG_M3 = 400.0  # the perceived hull's volume times this is its mass
 MASS_RANGE_KG = (0.05, 1.5)
@@ -35,48 +33,24 @@ CONTACT = (0.5, 0.001, 0.001, 0.1)
 
 @dataclass(frozen=True)
 class PerceivedHull:
-    """One perceived object as a convex body: hull vertices (V, 3) in the world [m]."""
+    """One perceived object as a convex body: hull vertices (V, 3) in the world [m], its
+    volume [m³] and centroid (3,) [m] (`eval.rehearsed.perceived_hulls` builds them)."""
 
     name: str
     vertices: np.ndarray
     volume_m3: float
-
-
-def perceived_hulls(voxels: LabelledVoxels) -> tuple[PerceivedHull, ...]:
-    """The convex hull of every seen object's voxels (their corners), extended down to the
-    table: objects stand on it, whatever the cameras saw of their lowest centimetre."""
-    g = voxels.grid
-    half = g.cell_m / 2
-    corners = np.array([(a, b, c) for a in (-1, 1) for b in (-1, 1) for c in (-1, 1)]) * half
-    out = []
-    for k, name in enumerate(voxels.names):
-        if name == TABLE or name in voxels.missing:
-            continue
-        idx = np.argwhere(voxels.labels == k)
-        if len(idx) == 0:
-            continue
-        centres = np.asarray(g.origin) + (idx + 0.5) * g.cell_m
-        pts = (centres[:, None, :] + corners[None, :, :]).reshape(-1, 3)
-        pts[:, 2] = np.maximum(pts[:, 2], 0.0)
-        floor = pts.copy()
-        floor[:, 2] = 0.0
-        pts = np.unique(np.round(np.concatenate([pts, floor]), 6), axis=0)
-        try:
-            hull = ConvexHull(pts)
-        except QhullError:  # a flat sliver: no volume to push
-            continue
-        out.append(PerceivedHull(name, pts[hull.vertices], float(hull.volume)))
-    return tuple(out)
+    centroid: np.ndarray
 
 
 def _spawn_hull(client: int, hull: PerceivedHull) -> int:
-    centre = hull.vertices.mean(axis=0)
+    centre = hull.centroid  # the body's frame at the hull's centroid: its centre of mass
     local = (hull.vertices - centre).tolist()
     col = pb.createCollisionShape(pb.GEOM_MESH, vertices=local, physicsClientId=client)
     mass = float(np.clip(hull.volume_m3 * DENSITY_KG_M3, *MASS_RANGE_KG))
     body = pb.createMultiBody(
         mass, col, -1, basePosition=(*centre[:2], centre[2] + 1e-4), physicsClientId=client
     )
+    # The vertices' own frame: no extra rotation, the inertia from the convex mesh.
     lateral, rolling, spinning, restitution = CONTACT
     pb.changeDynamics(
         body,
@@ -90,16 +64,41 @@ def _spawn_hull(client: int, hull: PerceivedHull) -> int:
     return body
 
 
+def _lift_stacked(client: int, hulls: Sequence[PerceivedHull], bodies: dict[str, int]) -> None:
+    """Lift each hull that stands on another (its bottom higher than the other's) out of
+    it: convex hulls of what the cameras saw overlap where one object rests on another,
+    and PyBullet would throw them apart while they settle. Lowest first, so a stack of
+    three comes apart from the bottom up."""
+    order = sorted(hulls, key=lambda h: float(h.vertices[:, 2].min()))
+    for k, upper in enumerate(order):
+        lift = 0.0
+        for lower in order[:k]:
+            if upper.vertices[:, 2].min() <= lower.vertices[:, 2].min() + 1e-6:
+                continue  # side by side on the same level: not a stack
+            points = pb.getClosestPoints(
+                bodies[upper.name], bodies[lower.name], 0.0, physicsClientId=client
+            )
+            lift = max(lift, *(-p[8] for p in points), 0.0)
+        if lift > 0.0:
+            body = bodies[upper.name]
+            pos, orn = pb.getBasePositionAndOrientation(body, physicsClientId=client)
+            new = (pos[0], pos[1], pos[2] + lift + 5e-4)
+            pb.resetBasePositionAndOrientation(body, new, orn, physicsClientId=client)
+
+
 def rehearse(
     hulls: Sequence[PerceivedHull],
     waypoints: Sequence[Waypoint],
-    start: tuple[float, float, float],
+    start: tuple[float, float, float, float],
     target: str,
     config: SimConfig | None = None,
 ) -> Rollout:
-    """Run `waypoints` from the tool pose `start` (x, y [m], yaw [rad], at the start height)
-    among the perceived hulls, stopping when the gripper reaches `target`, as
-    `World.execute` does in the trial's world."""
+    """Run `waypoints` from the tool pose `start` (x, y, z [m], yaw [rad]) among the
+    perceived hulls, stopping when the gripper reaches `target` (which must be one of
+    them), as `World.execute` does in the trial's world. A world without visual meshes:
+    nothing renders it."""
+    if target not in {h.name for h in hulls}:
+        raise ValueError(f"the target '{target}' has no perceived hull")
     config = (config or SimConfig()).model_copy(update={"gui": False})
     client = pb.connect(pb.DIRECT)
     try:
@@ -108,15 +107,16 @@ def rehearse(
         pb.setPhysicsEngineParameter(
             numSolverIterations=config.solver_iterations, physicsClientId=client
         )
-        table = _spawn_table(client)
+        table = spawn_table(client)
         robot = Panda(client, visual=False)
         bodies = {h.name: _spawn_hull(client, h) for h in hulls}
+        _lift_stacked(client, hulls, bodies)
+        # No scene and no placements: `World.footprint_at` and the like do not apply here.
         world = World(client, None, config, {}, bodies, robot, table, seed=0)
-        robot.reset_to((start[0], start[1], config.start_height_m), start[2])
+        robot.reset_to(start[:3], start[3])
         world.step_for(config.settle_s)
         world.time_s = 0.0
-        stop = target if target in bodies else None
-        return world.execute(waypoints, stop_at=stop)
+        return world.execute(waypoints, stop_at=target)
     finally:
         pb.disconnect(physicsClientId=client)
 

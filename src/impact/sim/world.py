@@ -100,7 +100,7 @@ class World:
             pb.setPhysicsEngineParameter(
                 numSolverIterations=config.solver_iterations, physicsClientId=client
             )
-            table = _spawn_table(client)
+            table = spawn_table(client)
             robot = Panda(client, visual=visual)
             bodies = {name: _spawn_object(client, pl, cache_dir) for name, pl in placements.items()}
             world = cls(client, spec, config, placements, bodies, robot, table, seed)
@@ -260,7 +260,8 @@ def warm_mesh_cache(spec: SceneSpec | None = None, cache_dir: Path | None = None
         pb.disconnect(physicsClientId=client)
 
 
-def _spawn_table(client: int) -> int:
+def spawn_table(client: int) -> int:
+    """The static table box, its top face at z = 0."""
     col = pb.createCollisionShape(
         pb.GEOM_BOX, halfExtents=TABLE_HALF_EXTENTS, physicsClientId=client
     )
