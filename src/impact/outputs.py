@@ -92,6 +92,13 @@ def _mode_for(path: Path) -> int:
         return 0o666 & ~umask
 
 
+def cache_folder(name: str) -> Path:
+    """$IMPACT_CACHE_DIR/NAME if that is set, else ~/.cache/impact/NAME: where the arm
+    fields, assets, VLM answers and the collision-only robot are kept."""
+    root = os.environ.get("IMPACT_CACHE_DIR")
+    return (Path(root) if root else Path.home() / ".cache" / "impact") / name
+
+
 def write_atomically(path: Path, write: Callable[[Path], None]) -> Path:
     """Call `write(tmp)` on a temporary file beside `path`, then rename it over `path`."""
     path = Path(path)

@@ -23,7 +23,7 @@ from impact.planning.protocol import Planner
 from impact.planning.types import PlanProblem, PlanResult, Push
 from impact.sim.config import SimConfig
 from impact.sim.rehearsal import PerceivedHull, RehearsalVerdict, rehearse
-from impact.sim.world import Waypoint
+from impact.sim.world import as_waypoints
 
 MAX_REHEARSALS = 3
 
@@ -113,16 +113,15 @@ def rehearsed_plan(
         note = "no rehearsal: the target has no perceived shape; ran the plan"
         return Rehearsed(plan, time.perf_counter() - t0, (note,))
     avoid: set[str] = set(problem.avoid)
+    low = set(maps.low_cost_objects)
     current = plan
     for k in range(MAX_REHEARSALS):
-        waypoints = [Waypoint(w.x, w.y, w.z, w.yaw) for w in current.waypoints]
-        rollout = rehearse(hulls, waypoints, start, maps.target, sim)
+        rollout = rehearse(hulls, as_waypoints(current.waypoints), start, maps.target, sim)
         verdict = RehearsalVerdict.of(rollout, predicted_displacements(current), guarded)
         if verdict.passed:
             if k:
                 notes.append(f"rehearsal {k + 1} passed, avoiding {', '.join(sorted(avoid))}")
             return Rehearsed(current, time.perf_counter() - t0, tuple(notes))
-        low = set(maps.low_cost_objects)
         culprits = (set(verdict.strayed) & low) - avoid
         if not culprits:
             seconds = rollout.contact_seconds()

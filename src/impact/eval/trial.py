@@ -23,7 +23,7 @@ from impact.planning.waypoints import plan_waypoints
 from impact.scene.loader import load_scene
 from impact.semantics.rating import scene_labels
 from impact.sim.rollout import ExecutionEnd, Rollout
-from impact.sim.world import Waypoint, World
+from impact.sim.world import Waypoint, World, as_waypoints
 
 if TYPE_CHECKING:
     from impact.eval.artifacts import TrialFiles
@@ -111,7 +111,7 @@ class _ClosedLoop:
             ux, uy = push.direction
             end = head[-1]
             release = Waypoint(end.x - RELEASE_M * ux, end.y - RELEASE_M * uy, end.z, end.yaw)
-            part = self._execute([*_world(head[done_wps:]), release])
+            part = self._execute([*as_waypoints(head[done_wps:]), release])
             rollout = part if rollout is None else rollout.then(part)
             self.primitives += plan.primitives[done_prims : k + 1]
             # Going on, the tool first returns from the release point to the push's end,
@@ -134,7 +134,7 @@ class _ClosedLoop:
             problem, plan = replanned
             expected = problem.maps
             done_prims, done_wps = 0, 0
-        part = self._execute(_world(plan.waypoints[done_wps:]))
+        part = self._execute(as_waypoints(plan.waypoints[done_wps:]))
         self.primitives += plan.primitives[done_prims:]
         return part if rollout is None else rollout.then(part)
 
@@ -186,10 +186,6 @@ def _same_waypoints(a, b, tol: float = 1e-6) -> bool:
 
 def _first_push(primitives, after: int = 0) -> int | None:
     return next((k for k, p in enumerate(primitives) if k >= after and isinstance(p, Push)), None)
-
-
-def _world(waypoints) -> list[Waypoint]:
-    return [Waypoint(w.x, w.y, w.z, w.yaw) for w in waypoints]
 
 
 def _run(request: TrialRequest, files: TrialFiles | None, share) -> TrialResult:

@@ -13,6 +13,7 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass
+from functools import lru_cache
 
 import numpy as np
 
@@ -38,20 +39,27 @@ class GripperFootprint:
     hand_outline: tuple[tuple[float, float], ...] | None = GRIPPER.hand_outline_m
 
     def kernel(self, yaw: float, cell_m: float, fingers: bool = False) -> np.ndarray:
-        """Odd-sized bool kernel of cells whose centres the hand's outline (or the fingers'
-        rectangle) covers at this yaw."""
-        hx, hy = self.fingers_half if fingers else self.hand_half
-        r = math.ceil(math.hypot(hx, hy) / cell_m)
-        offs = np.arange(-r, r + 1) * cell_m
-        dx, dy = np.meshgrid(offs, offs, indexing="ij")
-        c, s = math.cos(yaw), math.sin(yaw)
-        lx = c * dx + s * dy  # into the tool frame
-        ly = -s * dx + c * dy
-        k = (np.abs(lx) <= hx + 1e-9) & (np.abs(ly) <= hy + 1e-9)
-        if not fingers and self.hand_outline is not None:
-            k &= _inside(np.array(self.hand_outline), lx, ly)
-        k[r, r] = True
-        return k
+        """Odd-sized bool kernel (read-only) of cells whose centres the hand's outline (or
+        the fingers' rectangle) covers at this yaw. Computed once per footprint, yaw and
+        cell: every layer build of every plan asks for the same 24."""
+        return _kernel(self, float(yaw), float(cell_m), bool(fingers))
+
+
+@lru_cache(maxsize=512)
+def _kernel(fp: GripperFootprint, yaw: float, cell_m: float, fingers: bool) -> np.ndarray:
+    hx, hy = fp.fingers_half if fingers else fp.hand_half
+    r = math.ceil(math.hypot(hx, hy) / cell_m)
+    offs = np.arange(-r, r + 1) * cell_m
+    dx, dy = np.meshgrid(offs, offs, indexing="ij")
+    c, s = math.cos(yaw), math.sin(yaw)
+    lx = c * dx + s * dy  # into the tool frame
+    ly = -s * dx + c * dy
+    k = (np.abs(lx) <= hx + 1e-9) & (np.abs(ly) <= hy + 1e-9)
+    if not fingers and fp.hand_outline is not None:
+        k &= _inside(np.array(fp.hand_outline), lx, ly)
+    k[r, r] = True
+    k.setflags(write=False)
+    return k
 
 
 def _inside(poly: np.ndarray, x: np.ndarray, y: np.ndarray) -> np.ndarray:

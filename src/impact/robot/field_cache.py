@@ -25,8 +25,9 @@ MAX_REACH_M = 1.0  # the table is built for tools up to this far from the base a
 
 def cache_dir() -> Path:
     """$IMPACT_CACHE_DIR/arm if set, else ~/.cache/impact/arm."""
-    root = os.environ.get("IMPACT_CACHE_DIR")
-    return (Path(root) if root else Path.home() / ".cache" / "impact") / "arm"
+    from impact.outputs import cache_folder
+
+    return cache_folder("arm")
 
 
 @cache

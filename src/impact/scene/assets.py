@@ -12,7 +12,6 @@ import difflib
 import json
 import math
 import numbers
-import os
 from dataclasses import asdict, dataclass, field
 from enum import StrEnum
 from pathlib import Path
@@ -225,8 +224,9 @@ def get_asset(key: str) -> AssetSpec:
 
 def default_cache_dir() -> Path:
     """$IMPACT_CACHE_DIR/assets if set, else ~/.cache/impact/assets."""
-    root = os.environ.get("IMPACT_CACHE_DIR")
-    return (Path(root) if root else Path.home() / ".cache" / "impact") / "assets"
+    from impact.outputs import cache_folder
+
+    return cache_folder("assets")
 
 
 def asset_geometry(key: str, scale: float = 1.0) -> Geometry:

@@ -2,7 +2,6 @@
 
 from __future__ import annotations
 
-import os
 from pathlib import Path
 from typing import Literal
 
@@ -11,8 +10,9 @@ from pydantic import BaseModel, ConfigDict, Field, model_validator
 
 def default_cache_dir() -> Path:
     """$IMPACT_CACHE_DIR/vlm if set, else ~/.cache/impact/vlm."""
-    root = os.environ.get("IMPACT_CACHE_DIR")
-    return (Path(root) if root else Path.home() / ".cache" / "impact") / "vlm"
+    from impact.outputs import cache_folder
+
+    return cache_folder("vlm")
 
 
 class CostConfig(BaseModel):

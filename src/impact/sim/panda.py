@@ -4,8 +4,6 @@ from __future__ import annotations
 
 import hashlib
 import math
-import os
-import tempfile
 from functools import cache
 from pathlib import Path
 from xml.etree import ElementTree
@@ -13,6 +11,7 @@ from xml.etree import ElementTree
 import numpy as np
 import pybullet_data
 
+from impact.outputs import cache_folder, write_atomically
 from impact.robot.kinematics import joint7, planar_ik
 from impact.sim._pybullet import pb
 
@@ -39,8 +38,9 @@ def _panda_urdf() -> Path:
 @cache
 def collision_only_urdf() -> Path | None:
     """pybullet_data's Panda without its visual meshes (the same links, joints, inertias and
-    collision meshes, by absolute path), for worlds nobody renders: loading it takes about
-    20 ms against 70-100 ms with the visual meshes. PyBullet draws such links with their
+    collision meshes, by absolute path), for worlds nobody renders: most of the time a
+    world takes to build is the visual meshes (docs/architecture.md, "The simulated
+    world"). PyBullet draws such links with their
     collision meshes, so renders of it differ (`World.observe` refuses). Written once to
     `$IMPACT_CACHE_DIR/robot` (else ~/.cache/impact/robot), readable by all, under a name
     from its content; None when that folder cannot be written (the full model is loaded
@@ -55,24 +55,13 @@ def collision_only_urdf() -> Path | None:
         if name.startswith("package://"):
             mesh.set("filename", str(src.parent / name.removeprefix("package://")))
     text = ElementTree.tostring(tree.getroot(), encoding="unicode")
-    root = os.environ.get("IMPACT_CACHE_DIR")
-    folder = (Path(root) if root else Path.home() / ".cache" / "impact") / "robot"
     digest = hashlib.sha256(text.encode()).hexdigest()[:16]
-    path = folder / f"panda_collision_{digest}.urdf"
+    path = cache_folder("robot") / f"panda_collision_{digest}.urdf"
     try:
-        if path.is_file() and path.read_text() == text:
-            return path
-        folder.mkdir(parents=True, exist_ok=True)
-        fd, tmp = tempfile.mkstemp(dir=folder, suffix=".urdf")
+        if not (path.is_file() and path.read_text() == text):
+            path.parent.mkdir(parents=True, exist_ok=True)
+            write_atomically(path, lambda tmp: tmp.write_text(text))
     except OSError:
-        return None
-    try:
-        with os.fdopen(fd, "w") as f:
-            f.write(text)
-        os.chmod(tmp, 0o644)
-        os.replace(tmp, path)
-    except OSError:
-        Path(tmp).unlink(missing_ok=True)
         return None
     return path
 
@@ -87,6 +76,18 @@ def _load(client: int, urdf: Path) -> int:
     )
 
 
+def _load_collision_only(client: int) -> int | None:
+    """The collision-only Panda's body, or None where it cannot be had (no cache folder to
+    write, an unreadable file): the full model does the same."""
+    urdf = collision_only_urdf()
+    if urdf is None:
+        return None
+    try:
+        return _load(client, urdf)
+    except pb.error:
+        return None
+
+
 class Panda:
     """A fixed-base Panda at the world origin, commanded through its tool centre. With
     `visual=False` it has no visual meshes (its physics is the same): such a world cannot
@@ -94,14 +95,8 @@ class Panda:
 
     def __init__(self, client: int, visual: bool = True):
         self.client = client
-        light = None if visual else collision_only_urdf()
-        self.body = -1
-        if light is not None:
-            try:
-                self.body = _load(client, light)
-            except pb.error:  # an unreadable file: the full model does the same
-                self.body = -1
-        self.visual = self.body < 0
+        self.body = None if visual else _load_collision_only(client)
+        self.visual = self.body is None
         if self.visual:
             self.body = _load(client, _panda_urdf())
         # PyBullet's null-space IK wants limits and rest poses for every movable joint

@@ -22,7 +22,7 @@ from impact.sim._pybullet import pb
 from impact.sim.config import SimConfig
 from impact.sim.panda import Panda
 from impact.sim.rollout import ExecutionEnd, Rollout
-from impact.sim.world import Waypoint, World, spawn_table
+from impact.sim.world import Waypoint, World, physics_client, set_contact, spawn_table
 
 DENSITY_KG_M3 = 400.0  # the perceived hull's volume times this is its mass
 MASS_RANGE_KG = (0.05, 1.5)
@@ -50,17 +50,7 @@ def _spawn_hull(client: int, hull: PerceivedHull) -> int:
     body = pb.createMultiBody(
         mass, col, -1, basePosition=(*centre[:2], centre[2] + 1e-4), physicsClientId=client
     )
-    # The vertices' own frame: no extra rotation, the inertia from the convex mesh.
-    lateral, rolling, spinning, restitution = CONTACT
-    pb.changeDynamics(
-        body,
-        -1,
-        lateralFriction=lateral,
-        rollingFriction=rolling,
-        spinningFriction=spinning,
-        restitution=restitution,
-        physicsClientId=client,
-    )
+    set_contact(client, body, CONTACT)  # the inertia comes from the convex mesh
     return body
 
 
@@ -99,23 +89,16 @@ def rehearse(
     nothing renders it."""
     if target not in {h.name for h in hulls}:
         raise ValueError(f"the target '{target}' has no perceived hull")
-    config = (config or SimConfig()).model_copy(update={"gui": False})
-    client = pb.connect(pb.DIRECT)
+    config = (config or SimConfig()).model_copy(update={"gui": False})  # never a window
+    client = physics_client(config)
     try:
-        pb.setGravity(0, 0, -9.81, physicsClientId=client)
-        pb.setTimeStep(config.time_step_s, physicsClientId=client)
-        pb.setPhysicsEngineParameter(
-            numSolverIterations=config.solver_iterations, physicsClientId=client
-        )
         table = spawn_table(client)
         robot = Panda(client, visual=False)
         bodies = {h.name: _spawn_hull(client, h) for h in hulls}
         _lift_stacked(client, hulls, bodies)
         # No scene and no placements: `World.footprint_at` and the like do not apply here.
         world = World(client, None, config, {}, bodies, robot, table, seed=0)
-        robot.reset_to(start[:3], start[3])
-        world.step_for(config.settle_s)
-        world.time_s = 0.0
+        world.settle_at(start[:3], start[3])
         return world.execute(waypoints, stop_at=target)
     finally:
         pb.disconnect(physicsClientId=client)

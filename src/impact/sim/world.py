@@ -92,22 +92,14 @@ class World:
         rng = np.random.default_rng(seed)
         poses = jittered_poses(spec, rng, config.jitter_xy_m, config.jitter_yaw_deg, cache_dir)
         placements = resolve_placements(spec, poses, cache_dir)
-        client = pb.connect(pb.GUI if config.gui else pb.DIRECT)
+        client = physics_client(config)
         try:
-            pb.resetSimulation(physicsClientId=client)
-            pb.setGravity(0, 0, -9.81, physicsClientId=client)
-            pb.setTimeStep(config.time_step_s, physicsClientId=client)
-            pb.setPhysicsEngineParameter(
-                numSolverIterations=config.solver_iterations, physicsClientId=client
-            )
             table = spawn_table(client)
             robot = Panda(client, visual=visual)
             bodies = {name: _spawn_object(client, pl, cache_dir) for name, pl in placements.items()}
             world = cls(client, spec, config, placements, bodies, robot, table, seed)
             sx, sy, syaw = spec.start
-            robot.reset_to((sx, sy, config.start_height_m), math.radians(syaw))
-            world.step_for(config.settle_s)
-            world.time_s = 0.0
+            world.settle_at((sx, sy, config.start_height_m), math.radians(syaw))
             return world
         except Exception:
             pb.disconnect(physicsClientId=client)
@@ -125,6 +117,13 @@ class World:
         self.close()
 
     # -- state ----------------------------------------------------------------------------
+    def settle_at(self, tool_position, yaw: float) -> None:
+        """Put the arm's tool at `tool_position` [m] and `yaw` [rad], let the objects settle
+        for `settle_s`, and start the clock at 0."""
+        self.robot.reset_to(tool_position, yaw)
+        self.step_for(self.config.settle_s)
+        self.time_s = 0.0
+
     def step_for(self, seconds: float) -> None:
         """Advance the physics without new commands."""
         for _ in range(round(seconds / self.config.time_step_s)):
@@ -260,6 +259,39 @@ def warm_mesh_cache(spec: SceneSpec | None = None, cache_dir: Path | None = None
         pb.disconnect(physicsClientId=client)
 
 
+def physics_client(config: SimConfig) -> int:
+    """A new PyBullet client (a window with `config.gui`) with gravity, the time step and
+    the solver iterations of `config`."""
+    client = pb.connect(pb.GUI if config.gui else pb.DIRECT)
+    pb.resetSimulation(physicsClientId=client)
+    pb.setGravity(0, 0, -9.81, physicsClientId=client)
+    pb.setTimeStep(config.time_step_s, physicsClientId=client)
+    pb.setPhysicsEngineParameter(
+        numSolverIterations=config.solver_iterations, physicsClientId=client
+    )
+    return client
+
+
+def set_contact(client: int, body: int, contact: tuple[float, float, float, float]) -> None:
+    """A body's contact coefficients: (lateral friction, rolling [m], spinning [m],
+    restitution)."""
+    lateral, rolling, spinning, restitution = contact
+    pb.changeDynamics(
+        body,
+        -1,
+        lateralFriction=lateral,
+        rollingFriction=rolling,
+        spinningFriction=spinning,
+        restitution=restitution,
+        physicsClientId=client,
+    )
+
+
+def as_waypoints(poses) -> list[Waypoint]:
+    """Waypoints from any poses with x, y, z [m] and yaw [rad] (a planner's)."""
+    return [Waypoint(p.x, p.y, p.z, p.yaw) for p in poses]
+
+
 def spawn_table(client: int) -> int:
     """The static table box, its top face at z = 0."""
     col = pb.createCollisionShape(
@@ -288,13 +320,6 @@ def _spawn_object(client: int, pl: Placement, cache_dir: Path | None) -> int:
         flags=pb.URDF_USE_INERTIA_FROM_FILE,
         physicsClientId=client,
     )
-    pb.changeDynamics(
-        body,
-        -1,
-        lateralFriction=spec.lateral_friction,
-        rollingFriction=spec.rolling_friction,
-        spinningFriction=spec.spinning_friction,
-        restitution=spec.restitution,
-        physicsClientId=client,
-    )
+    contact = (spec.lateral_friction, spec.rolling_friction, spec.spinning_friction)
+    set_contact(client, body, (*contact, spec.restitution))
     return body
