@@ -30,9 +30,12 @@ NODIR = AStarOptions("astar_nodir", map_kind=MapKind.M, directional=False)
 CF = AStarOptions("cf_astar", allow_push=False, collision_free=True)
 
 
+# Hand-made maps lie in no robot's frame (their origin is the base axis): the arm's reach
+# is not checked on them (`MotionConfig.arm_reach`; tests/planning/test_reach.py checks it).
+HAND_MADE = MotionConfig(arm_reach=False)
 # The hand-made objects stand 0.09 m tall: at the raised travel height (0.10 m) the
 # fingertips pass over them. Tests of the planar search plan at the base height only.
-BASE_ONLY = MotionConfig(raised_travel_heights_m=())
+BASE_ONLY = MotionConfig(raised_travel_heights_m=(), arm_reach=False)
 
 
 def solve(maps, start, options=IMPACT, config=None, motion=BASE_ONLY):
@@ -195,8 +198,10 @@ def test_with_no_push_left_the_arrangement_is_its_own_cost_to_go():
         "soft": (rect(N, 22, 34, 20, 60), 1),
     }
     maps = make_maps(N, walls, "target")
-    problem = PlanProblem(maps, ToolPose(0.08, 0.40, 0.0))
-    layers = build_layers(maps, maps.M_prime, ("soft",), ("u",), problem.gripper, problem.config)
+    problem = PlanProblem(maps, ToolPose(0.08, 0.40, 0.0), motion=HAND_MADE)
+    layers = build_layers(
+        maps, maps.M_prime, ("soft",), ("u",), problem.gripper, problem.config, arm_reach=False
+    )
     search = _Search(layers, problem, IMPACT, 0.0)
     start = search.state(*maps.grid.cell_of_xy(0.08, 0.40), 0, ((0, 0),))
     at = start[0] * search.ny + start[1]
@@ -308,7 +313,7 @@ def test_astar_cost_equals_dijkstra_without_pushes(blocks, bins):
     problem = PlanProblem(maps, ToolPose(0.05, 0.22, 0.0), config=config, motion=BASE_ONLY)
     result = ContactAwareAStar(CF).plan(problem, np.random.default_rng(0))
     others = tuple(n for n in maps.names if n != "target")
-    layers = build_layers(maps, maps.M_prime, (), others, problem.gripper, config)
+    layers = build_layers(maps, maps.M_prime, (), others, problem.gripper, config, arm_reach=False)
     search = _Search(layers, problem, CF, 0.0)
     sources, _ = start_states(search, *maps.grid.cell_of_xy(0.05, 0.22), 0)
     best = min((dijkstra_cost(search, s, g0) for s, g0 in sources), default=math.inf)
@@ -352,10 +357,10 @@ def test_the_hand_passes_over_low_objects_where_only_the_fingers_meet_them():
 def test_tabulated_placements_equal_the_per_state_penalty(wall_maps, shift):
     """The search prices moves from a table per arrangement D and pushes with `penalty`:
     both must give the same P(s), and agree on which placements are invalid."""
-    problem = PlanProblem(wall_maps, WALL_START)
+    problem = PlanProblem(wall_maps, WALL_START, motion=HAND_MADE)
     layers = build_layers(
         wall_maps, wall_maps.M_prime, ("box",), ("wall_a", "wall_b"), problem.gripper,
-        problem.config,
+        problem.config, arm_reach=False,
     )  # fmt: skip
     search = _Search(layers, problem, IMPACT, 0.0)
     disp = (shift,)
@@ -383,6 +388,7 @@ def _invalid_at(maps, tool_cell, bins=12):
         ("post",),
         PlanProblem(maps, ToolPose(0.1, 0.1, 0)).gripper,
         AStarConfig(yaw_bins=bins),
+        arm_reach=False,
     )
     return [bool(inv[tool_cell]) for inv in layers.invalid]
 
@@ -430,7 +436,7 @@ def test_the_gripper_passes_over_what_stays_below_its_fingertips_at_a_raised_hei
     start = ToolPose(0.10, 0.30, 0.0)
     assert travel_heights(PlanProblem(maps, start)) == [0.10, 0.04]
     assert objects_under(maps, 0.10) == {"wall"} and objects_under(maps, 0.04) == set()
-    raised = solve(maps, start, motion=MotionConfig())
+    raised = solve(maps, start, motion=HAND_MADE)
     assert raised.status is PlanStatus.FOUND
     assert {round(w.z, 3) for w in raised.waypoints[1:]} == {0.10}
     assert solve(maps, start).status is PlanStatus.NO_PATH  # the base height only
@@ -463,8 +469,8 @@ def test_a_low_target_is_reached_from_a_raised_height_by_a_checked_last_descent(
     off = AStarConfig(descend_to_target=False)
     assert travel_heights(PlanProblem(maps, start, config=off)) == [0.04]
     assert travel_heights(PlanProblem(maps, start)) == [0.10, 0.04]
-    assert solve(maps, start, config=off, motion=MotionConfig()).status is PlanStatus.NO_PATH
-    found = solve(maps, start, motion=MotionConfig())
+    assert solve(maps, start, config=off, motion=HAND_MADE).status is PlanStatus.NO_PATH
+    found = solve(maps, start, motion=HAND_MADE)
     assert found.status is PlanStatus.FOUND
     zs = [round(w.z, 3) for w in found.waypoints[1:]]
     assert zs[0] == 0.10 and zs[-1] < 0.06  # travels raised, ends down at touch height
@@ -472,7 +478,7 @@ def test_a_low_target_is_reached_from_a_raised_height_by_a_checked_last_descent(
     x, y = found.waypoints[-1].x, found.waypoints[-1].y
     assert maps.grid.cell_of_xy(x, y)[0] >= 38  # came down beyond the wall
     walled = _low_target_behind_a_low_wall(beside=True)
-    assert solve(walled, start, motion=MotionConfig()).status is PlanStatus.NO_PATH
+    assert solve(walled, start, motion=HAND_MADE).status is PlanStatus.NO_PATH
 
 
 def _cells_under_gripper(maps, footprint, x: float, y: float, yaw: float) -> int:
@@ -521,7 +527,7 @@ def test_moves_that_may_not_press_deeper_never_brush_a_pushable_object():
         assert solve(maps, start, config=strict).status is PlanStatus.NO_PATH
 
 
-@pytest.mark.parametrize("motion", [BASE_ONLY, MotionConfig()], ids=["base", "raised"])
+@pytest.mark.parametrize("motion", [BASE_ONLY, HAND_MADE], ids=["base", "raised"])
 def test_an_avoided_object_is_neither_pushed_nor_passed_over(wall_maps, motion):
     """The soft box in the wall's gap (0.09 m tall: at the raised height of 0.10 m the
     fingertips pass over it) is a fixed obstacle with `avoid` at either height: the plan

@@ -6,6 +6,7 @@ import numpy as np
 import pytest
 from synthetic import disc, make_maps, rect
 
+from impact.planning.config import MotionConfig
 from impact.planning.sampling import SamplingOptions, SamplingPlanner, build_grids
 from impact.planning.types import PlanProblem, PlanStatus, ToolPose
 
@@ -20,7 +21,8 @@ OBJECTS = {
 @pytest.fixture(scope="module")
 def problem():
     maps = make_maps(S, OBJECTS, "target", height_cells=12)
-    return PlanProblem(maps, ToolPose(0.05, 0.30, 0.0))
+    # Hand-made maps lie in no robot's frame: the arm's reach is not checked on them.
+    return PlanProblem(maps, ToolPose(0.05, 0.30, 0.0), motion=MotionConfig(arm_reach=False))
 
 
 def plan(problem, options, seed=0):

@@ -104,7 +104,10 @@ class ContactAwareAStar:
             goal, landing = _last_descent(
                 maps, values, pushable, (*fixed, *sorted(under)), problem, touch
             )
-        layers = build_layers(maps, values, pushable, fixed, problem.gripper, cfg, height, goal)
+        reach = problem.motion.arm_reach
+        layers = build_layers(
+            maps, values, pushable, fixed, problem.gripper, cfg, height, goal, reach
+        )
         search = _Search(layers, problem, opts, t0, landing)
         return search.run(self.name)
 
@@ -125,6 +128,7 @@ def _last_descent(maps, values, pushable, fixed, problem: PlanProblem, touch_m: 
         problem.gripper,
         problem.config,
         touch_m,
+        arm_reach=problem.motion.arm_reach,
     )
     goal = tuple(g & ~inv for g, inv in zip(layers.goal, layers.invalid, strict=True))
     hits = {o.name: [a.ravel().tolist() for a in o.hit] for o in layers.objects}

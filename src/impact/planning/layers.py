@@ -19,6 +19,7 @@ from impact.costmap.maps import CostMaps
 from impact.costmap.push import boundary_cells, reverse_normals
 from impact.planning.config import AStarConfig
 from impact.planning.gripper import GripperFootprint, yaw_of_bin
+from impact.robot.kinematics import planar_reachable
 from impact.robot.occupancy import arm_meets, wrist_meets
 
 
@@ -80,6 +81,7 @@ def build_layers(
     config: AStarConfig,
     travel_height_m: float = 0.04,
     goal: tuple[np.ndarray, ...] | None = None,
+    arm_reach: bool = True,
 ) -> SearchLayers:
     """Layers for one search.
 
@@ -87,6 +89,8 @@ def build_layers(
     displaced (their cells are priced and penalised as contact). fixed_obstacles: objects the
     gripper may never overlap. goal: per yaw bin, (nx, ny) bool where the search ends, in
     place of "the gripper touches the target at travel height" (a checked last descent).
+    arm_reach: tool cells where the executor's posture cannot hold the tool at this height
+    are invalid (`MotionConfig.arm_reach`).
     """
     nx, ny = maps.grid.shape_2d
     cell = maps.grid.cell_m
@@ -119,7 +123,11 @@ def build_layers(
         return [wrist_meets(tops, cell, travel_height_m, y) for y in yaws]
 
     # The arm may not meet a tall target either: only the gripper is meant to touch it.
+    # Where the executor's posture cannot hold the tool at this height (near the base), the
+    # arm model does not hold either: no placement there.
     arm_blocked = arm_over((*fixed_obstacles, maps.target))
+    if arm_reach:
+        arm_blocked |= ~reachable_cells(maps, travel_height_m)
     wrist_blocked = wrist_over((*fixed_obstacles, maps.target))
     movable = np.zeros((nx, ny), dtype=bool)
     for n in pushable:
@@ -215,6 +223,18 @@ def build_layers(
         objects=tuple(objects),
         kernel_cells=tuple(kcount),
     )
+
+
+def reachable_cells(maps: CostMaps, tool_z_m: float) -> np.ndarray:
+    """(nx, ny) bool: the map's cells over whose centre the executor's planar posture holds
+    the tool at height `tool_z_m` [m] (`robot.kinematics.planar_reachable`)."""
+    nx, ny = maps.grid.shape_2d
+    cell = maps.grid.cell_m
+    ox, oy = maps.grid.origin[:2]
+    xs = ox + (np.arange(nx) + 0.5) * cell
+    ys = oy + (np.arange(ny) + 0.5) * cell
+    xy = np.stack(np.meshgrid(xs, ys, indexing="ij"), axis=-1)
+    return planar_reachable(xy, tool_z_m)
 
 
 def relaxed_cost_to_go(

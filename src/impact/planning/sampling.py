@@ -27,6 +27,7 @@ from impact.planning.gripper import (
     HAND_TOP_ABOVE_TOOL_M,
     GripperFootprint,
 )
+from impact.planning.layers import reachable_cells
 from impact.planning.types import (
     CostTerms,
     MapKind,
@@ -119,6 +120,7 @@ def blocked_poses(problem: PlanProblem, forbidden_names, yaw: float) -> np.ndarr
     for k, c in _gripper_kernels(g.cell_m, yaw, problem.gripper):
         blocked |= _under(forbidden, k, c) > 0.5
     nx, ny, nz = blocked.shape
+    blocked |= unreachable_voxels(problem)
     tops = maps.tops_m((*forbidden_names, maps.target))
     if np.isfinite(tops).any():
         cells = np.argwhere(np.ones((nx, ny), dtype=bool))
@@ -128,6 +130,22 @@ def blocked_poses(problem: PlanProblem, forbidden_names, yaw: float) -> np.ndarr
             blocked[:, :, kz] |= arm_meets(tops, g.origin[:2], g.cell_m, cells, z).reshape(nx, ny)
             blocked[:, :, kz] |= wrist_meets(tops, g.cell_m, z, yaw)
     return blocked
+
+
+def unreachable_voxels(problem: PlanProblem) -> np.ndarray:
+    """(nx, ny, nz) bool: tool voxels where the executor's planar posture cannot hold the
+    tool, at the voxel's bottom or top (`planning.layers.reachable_cells`; the A* makes the
+    same cells invalid at its travel height); none without `MotionConfig.arm_reach`."""
+    maps = problem.maps
+    g = maps.grid
+    nz = maps.labels.shape[2]
+    out = np.zeros(maps.labels.shape, dtype=bool)
+    if not problem.motion.arm_reach:
+        return out
+    for kz in range(nz):
+        z = g.origin[2] + kz * g.cell_m
+        out[:, :, kz] = ~(reachable_cells(maps, z) & reachable_cells(maps, z + g.cell_m))
+    return out
 
 
 def build_grids(
@@ -147,8 +165,8 @@ def build_grids(
     forbidden = np.isin(labels, [maps.label_names.index(n) for n in forbidden_names])
     if blocked is None:
         blocked = blocked_poses(problem, forbidden_names, problem.start.yaw)
-    else:
-        blocked = blocked.copy()
+    else:  # a learned collision function; the robot's reach is still the robot's
+        blocked = blocked | unreachable_voxels(problem)
     k_lo = math.floor(opts.z_range_m[0] / g.cell_m)
     blocked[:, :, :k_lo] = True  # the table top and below
     (kh, ch), (kf, cf) = _gripper_kernels(g.cell_m, problem.start.yaw, problem.gripper)

@@ -108,3 +108,45 @@ def planar_ik(
         if np.all(q >= np.asarray(lower) - 1e-9) and np.all(q <= np.asarray(upper) + 1e-9):
             return q
     return None
+
+
+# The planar posture's reach is searched on this grid of distances [m] from the base axis,
+# then refined at both ends to REACH_TOLERANCE_M.
+_REACH_PROBES_M = tuple(0.005 * k for k in range(1, 200))
+REACH_TOLERANCE_M = 1e-4
+
+
+@lru_cache(maxsize=1024)
+def planar_reach_m(tool_z_m: float) -> tuple[float, float]:
+    """(nearest, farthest) distance [m] from the base axis at which `planar_ik` holds the
+    tool centre at height `tool_z_m` [m], pointing down (joint 7 at zero; its yaw is the
+    waypoints' business, `planning.waypoints`); (inf, -inf) where it holds it nowhere.
+    Within the band every reach works (the two-link arm's reach at a height is one
+    interval; `tests/robot/test_kinematics.py` scans it)."""
+
+    def holds(reach: float) -> bool:
+        return planar_ik((reach, 0.0, tool_z_m), math.pi / 4) is not None
+
+    inside = [r for r in _REACH_PROBES_M if holds(r)]
+    if not inside:
+        return (math.inf, -math.inf)
+
+    def edge(good: float, bad: float) -> float:
+        while abs(bad - good) > REACH_TOLERANCE_M:
+            mid = 0.5 * (good + bad)
+            good, bad = (mid, bad) if holds(mid) else (good, mid)
+        return good
+
+    return (edge(inside[0], inside[0] - 0.005), edge(inside[-1], inside[-1] + 0.005))
+
+
+def planar_reachable(xy_m: np.ndarray, tool_z_m: float) -> np.ndarray:
+    """(...,) bool: whether the executor's planar posture holds the tool over each of the
+    points `xy_m` (..., 2) [m] at height `tool_z_m` [m] (within `planar_reach_m`). Outside,
+    the executor falls back to PyBullet's IK, which does not get there either: a start at
+    x = 0.21 m planned a descent to 0.244 m from the base axis at 0.10 m high, and the tool
+    stalled 2 cm short (`mixed_s5_008`); a plan along the far edge stalled at 0.807 m,
+    planar IK's end at that height (`mixed_s1_005`)."""
+    near, far = planar_reach_m(round(float(tool_z_m), 6))
+    reach = np.hypot(xy_m[..., 0], xy_m[..., 1])
+    return (reach >= near) & (reach <= far)

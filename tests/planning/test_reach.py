@@ -1,0 +1,70 @@
+"""The arm's reach is part of the one robot model: no planner sends the tool where the
+executor's planar posture cannot hold it (`MotionConfig.arm_reach`)."""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+import pytest
+from test_one_robot_model import workspace_maps
+
+from impact.planning.config import AStarConfig, MotionConfig
+from impact.planning.layers import build_layers, reachable_cells
+from impact.planning.sampling import blocked_poses, unreachable_voxels
+from impact.planning.types import PlanProblem, ToolPose
+from impact.robot.kinematics import planar_ik, planar_reach_m, planar_reachable
+
+
+@pytest.mark.parametrize("z", [0.02, 0.04, 0.10, 0.30])
+def test_the_reach_band_is_where_planar_ik_holds_the_tool(z: float):
+    """A 1 mm scan of reaches at bearing 0 and 0.7 rad: planar IK holds the tool exactly
+    inside the band (to its 0.1 mm tolerance), so the band is one interval."""
+    near, far = planar_reach_m(z)
+    assert 0.05 < near < 0.30 and 0.75 < far < 0.85
+    for bearing in (0.0, 0.7):
+        for r in np.arange(0.05, 0.90, 0.001):
+            if min(abs(r - near), abs(r - far)) < 2e-4:
+                continue
+            x, y = r * math.cos(bearing), r * math.sin(bearing)
+            holds = planar_ik((x, y, z), bearing + math.pi / 4) is not None
+            assert holds == (near <= r <= far), (z, bearing, r)
+            assert bool(planar_reachable(np.array([x, y]), z)) == holds
+
+
+def test_nothing_reaches_above_the_arm():
+    assert planar_reach_m(0.95) == (math.inf, -math.inf)
+
+
+def test_the_astar_refuses_cells_the_arm_cannot_reach_and_only_those():
+    maps = workspace_maps()
+    problem = PlanProblem(maps, ToolPose(0.3, 0.0, 0.0))
+    config = AStarConfig()
+    others = tuple(n for n in maps.names if n != maps.target)
+    with_reach = build_layers(maps, maps.M_prime, (), others, problem.gripper, config, 0.10)
+    without = build_layers(
+        maps, maps.M_prime, (), others, problem.gripper, config, 0.10, arm_reach=False
+    )
+    reach = reachable_cells(maps, 0.10)
+    x0 = maps.grid.origin[0] + 0.5 * maps.grid.cell_m
+    near = planar_reach_m(0.10)[0]
+    # the row x = 0.205 m at y = 0 is 0.205 m from the base axis, inside the fold
+    assert x0 < near and not reach[0, 40]
+    assert reach.sum() > 0.8 * reach.size  # the band covers most of the workspace
+    for a, b in zip(with_reach.invalid, without.invalid, strict=True):
+        assert np.array_equal(a, b | ~reach)
+
+
+def test_the_sampling_planners_refuse_the_same_poses():
+    """Tool voxels are refused where the A* refuses cells at the voxel's bottom or top
+    height, and the A* layer at 0.10 m is the sampler's voxel that starts there."""
+    maps = workspace_maps()
+    problem = PlanProblem(maps, ToolPose(0.3, 0.0, 0.0))
+    out = unreachable_voxels(problem)
+    g = maps.grid
+    kz = round((0.10 - g.origin[2]) / g.cell_m)
+    expected = ~(reachable_cells(maps, 0.10) & reachable_cells(maps, 0.11))
+    assert np.array_equal(out[:, :, kz], expected)
+    assert (blocked_poses(problem, (), 0.0)[out]).all()
+    off = PlanProblem(maps, ToolPose(0.3, 0.0, 0.0), motion=MotionConfig(arm_reach=False))
+    assert not unreachable_voxels(off).any()
