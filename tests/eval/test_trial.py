@@ -8,7 +8,7 @@ import pytest
 
 from impact.eval.result import TrialEnd, TrialRequest
 from impact.eval.trial import run_trial
-from impact.robot.kinematics import planar_reach_m
+from impact.robot.kinematics import planar_reach_between_m
 
 TIMING = {"planning_time_s", "stage_times_s"}
 
@@ -58,10 +58,10 @@ def test_a_start_next_to_the_robot_base_plans_and_reaches(tmp_path):
     text = (library_dir() / "pitcher_mug.yaml").read_text()
     path = tmp_path / "near_base.yaml"
     path.write_text(text.replace("name: pitcher_mug", "name: near_base") + "start: [0.21, 0, 0]\n")
-    # Below 0.30 m the arm reaches no nearer the base than this (0.247 m at 0.04 m high,
-    # 0.265 m at 0.10 m): the descent point lies beyond it (it was 0.244 m off the axis
-    # before the planners knew the arm's reach, and such a trial stalled there).
-    nearest = planar_reach_m(0.04)[0]
+    # The arm holds the tool all the way down from the start height to either travel
+    # height only this far from the base axis (0.2665 m; the descent point was 0.244 m off
+    # the axis before the planners knew the arm's reach, and such a trial stalled there).
+    nearest = planar_reach_between_m(0.04, 0.30)[0]
     for method in ("impact", "cf_astar"):
         r = run_trial(TrialRequest(scene=str(path), method=method, seed=0))
         assert r.status == "found", (method, r.plan_message)

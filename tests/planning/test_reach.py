@@ -13,15 +13,20 @@ from impact.planning.config import AStarConfig, MotionConfig
 from impact.planning.layers import build_layers, reachable_cells
 from impact.planning.sampling import blocked_poses, unreachable_voxels
 from impact.planning.types import PlanProblem, ToolPose
-from impact.robot.kinematics import planar_ik, planar_reach_m, planar_reachable
+from impact.robot.kinematics import (
+    planar_ik,
+    planar_reach_between_m,
+    planar_reach_m,
+    planar_reachable,
+)
 
 
-@pytest.mark.parametrize("z", [0.02, 0.04, 0.10, 0.30])
+@pytest.mark.parametrize("z", [0.0, 0.02, 0.04, 0.07, 0.10, 0.1165, 0.20, 0.30, 0.35, 0.45])
 def test_the_reach_band_is_where_planar_ik_holds_the_tool(z: float):
     """A 1 mm scan of reaches at bearing 0 and 0.7 rad: planar IK holds the tool exactly
     inside the band (to its 0.1 mm tolerance), so the band is one interval."""
     near, far = planar_reach_m(z)
-    assert 0.05 < near < 0.30 and 0.75 < far < 0.85
+    assert 0.0 <= near < 0.30 and 0.70 < far < 0.85
     for bearing in (0.0, 0.7):
         for r in np.arange(0.05, 0.90, 0.001):
             if min(abs(r - near), abs(r - far)) < 2e-4:
@@ -68,3 +73,14 @@ def test_the_sampling_planners_refuse_the_same_poses():
     assert (blocked_poses(problem, (), 0.0)[out]).all()
     off = PlanProblem(maps, ToolPose(0.3, 0.0, 0.0), motion=MotionConfig(arm_reach=False))
     assert not unreachable_voxels(off).any()
+
+
+def test_a_descent_is_held_only_where_every_height_on_it_is():
+    """The near edge is not monotone in height (largest near 0.1165 m): 0.25 m from the
+    axis the tool is held at 0.04 m and at 0.30 m but not between (0.047-0.195 m)."""
+    assert planar_reachable(np.array([0.25, 0.0]), 0.04)
+    assert planar_reachable(np.array([0.25, 0.0]), 0.30)
+    assert not planar_reachable(np.array([0.25, 0.0]), 0.12)
+    near, far = planar_reach_between_m(0.04, 0.30)
+    assert near == pytest.approx(planar_reach_m(0.115)[0], abs=2e-3) and near > 0.25
+    assert far == planar_reach_m(0.30)[1]  # the far edge shrinks with height up there

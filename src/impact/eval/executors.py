@@ -77,8 +77,9 @@ def run_in_worker(
     """What a worker process runs for one trial: `run_trial_limited` (default `trial_fn`:
     impact's run_trial), so the trial itself runs in a child of the worker. The worker
     parses the robot's meshes and the scene's once, before its first trial of the scene,
-    and every trial forked from it inherits them (`sim.world.warm_mesh_cache`); likewise
-    what a method loads once (`Method.warm`: LAPP's sentence encoder)."""
+    and every trial forked from it inherits them (`sim.world.warm_mesh_cache`, and the arm's
+    reach band, `robot.kinematics.warm_reach`); likewise what a method loads once
+    (`Method.warm`: LAPP's sentence encoder)."""
     _warm(request.scene)
     _warm_method(request.method)
     return run_trial_limited(request, limit_s, trial_fn)
@@ -111,10 +112,12 @@ def _warm(scene: str) -> None:
         return
     _WARMED_SCENES.add(scene)
     try:
+        from impact.robot.kinematics import warm_reach
         from impact.scene.loader import load_scene
         from impact.sim.world import warm_mesh_cache
 
         warm_mesh_cache(load_scene(scene))
+        warm_reach()  # the arm's reach at the planners' heights (`MotionConfig.arm_reach`)
     except Exception:  # the trial itself will fail, with the reason
         log.debug("warming the mesh cache for %s failed", scene, exc_info=True)
 

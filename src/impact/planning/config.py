@@ -90,7 +90,8 @@ class MotionConfig(BaseModel):
     # kept in reserve. Waypoint yaws (the gripper is symmetric under a half turn) are chosen
     # inside it so that every turn is the short one the planner checked.
     yaw_window_rad: tuple[float, float] = (-2.01, 3.58)
-    # Tool positions where the executor's planar posture cannot hold the tool (within about
-    # 0.27 m of the base axis at 0.10 m high, `robot.kinematics.planar_reach_m`) are invalid
-    # for every planner. False only for maps in no robot's frame (hand-made test maps).
+    # Tool positions where the executor's planar posture cannot hold the tool (nearer the
+    # base axis than about 0.27 m or farther than about 0.80 m at 0.10 m high,
+    # `robot.kinematics.planar_reach_m`) are invalid for every planner, the way down
+    # included. False only for maps in no robot's frame (hand-made test maps).
     arm_reach: bool = True

@@ -14,6 +14,7 @@ import math
 import numpy as np
 
 from impact.planning.gripper import FINGERTIP_BELOW_TOOL_M, yaw_of_bin
+from impact.robot.kinematics import planar_reach_between_m
 from impact.robot.occupancy import arm_meets
 
 
@@ -51,7 +52,7 @@ def start_states(search, si: int, sj: int, sb: int) -> tuple[list[tuple[tuple, f
     cfg, ny = search.cfg, search.ny
     disp0 = ((0, 0),) * search.n_obj
     anywhere = search.opts.descend_anywhere
-    start_ok = search.penalty(si, sj, sb, disp0) is not None
+    start_ok = search.penalty(si, sj, sb, disp0) is not None and _holds_down(search)
     if start_ok and not anywhere:
         return [(search.state(si, sj, sb, disp0), 0.0)], ""
     table, _ = search.placements(0)
@@ -89,8 +90,45 @@ def start_states(search, si: int, sj: int, sb: int) -> tuple[list[tuple[tuple, f
     tops = search.problem.maps.tops_m(search.problem.maps.names)
     height = transit_height_within(search, tops, si, sj, limit + hand_r)
     ends = np.unique(np.array([(si, sj), *((s[0], s[1]) for s, _ in sources)]), axis=0)
-    search.transit_height = arm_clear_height(search, tops, ends, height)
+    height = arm_clear_height(search, tops, ends, height)
+    # The arm must hold the tool all the way: up from the start to the transit height,
+    # and down at the descent point to the travel height (`MotionConfig.arm_reach`).
+    if search.problem.motion.arm_reach:
+        m, start = search.problem.motion, search.problem.start
+        near, far = planar_reach_between_m(m.approach_height_m, height)
+        if not near <= math.hypot(start.x, start.y) <= far:
+            return (
+                [],
+                f"the arm cannot hold the tool over the start at the transit height "
+                f"({height:.2f} m)",
+            )
+        near, far = planar_reach_between_m(m.travel_height_m, height)
+        origin, cell = search.grid.origin[:2], search.grid.cell_m
+        kept = []
+        for s, g0 in sources:
+            x, y = origin + (np.array(s[:2]) + 0.5) * cell
+            if s not in search.transits or near <= math.hypot(x, y) <= far:
+                kept.append((s, g0))
+        sources = kept
+        if not sources:
+            return (
+                [],
+                "the arm cannot hold the tool on the way down at the descent points "
+                "nearest the start",
+            )
+    search.transit_height = height
     return sources, ""
+
+
+def _holds_down(search) -> bool:
+    """Whether the arm holds the tool all the way down from the start pose to the travel
+    height over the start (always, for a start at travel height or without
+    `MotionConfig.arm_reach`)."""
+    m, start = search.problem.motion, search.problem.start
+    if not m.arm_reach or m.approach_height_m <= m.travel_height_m + 1e-9:
+        return True
+    near, far = planar_reach_between_m(m.travel_height_m, m.approach_height_m)
+    return near <= math.hypot(start.x, start.y) <= far
 
 
 def arm_clear_height(search, tops: np.ndarray, cells: np.ndarray, height: float) -> float:

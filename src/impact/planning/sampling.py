@@ -110,8 +110,9 @@ def blocked_poses(problem: PlanProblem, forbidden_names, yaw: float) -> np.ndarr
     """(nx, ny, nz) bool: tool voxels where the gripper at `yaw` meets a voxel of
     `forbidden_names`, or where the arm above it (links 1-6, and link 7 at that yaw;
     `impact.robot.occupancy`, the tool at the voxel's bottom, where the arm is lowest)
-    meets the column of one of them or of the target. The A*'s validity at its travel
-    height is the same test (`build_layers`; `tests/planning/test_one_robot_model.py`)."""
+    meets the column of one of them or of the target, or where the arm cannot hold the
+    tool (`unreachable_voxels`). The A*'s validity at its travel height is the same test
+    (`build_layers`; `tests/planning/test_one_robot_model.py`)."""
     maps = problem.maps
     g = maps.grid
     ids = [maps.label_names.index(n) for n in forbidden_names]

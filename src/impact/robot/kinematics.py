@@ -110,10 +110,39 @@ def planar_ik(
     return None
 
 
-# The planar posture's reach is searched on this grid of distances [m] from the base axis,
-# then refined at both ends to REACH_TOLERANCE_M.
-_REACH_PROBES_M = tuple(0.005 * k for k in range(1, 200))
+# The planar posture's reach at a height is found on this grid of distances [m] from the
+# base axis (vectorised), then refined at both ends by bisection with `planar_ik` itself.
+_REACH_PROBES_M = np.arange(0.0, 0.9, 0.001)
 REACH_TOLERANCE_M = 1e-4
+
+
+def _holds_at_bearing_zero(reach_m: np.ndarray, tool_z_m: float) -> np.ndarray:
+    """`planar_ik((r, 0, z), π/4) is not None` for every r of `reach_m` (N,), vectorised:
+    the same closed form (joint 1 and joint 7 at zero, joints 3 and 5 at zero)."""
+    lower, upper = joint_limits()
+    wrist = np.stack(
+        [reach_m - _WRIST_TO_TOOL[0] - _SHOULDER[0],
+         np.full_like(reach_m, tool_z_m - _WRIST_TO_TOOL[1] - _SHOULDER[1])],
+        axis=-1,
+    )  # fmt: skip
+    l1, l2 = np.linalg.norm(_UPPER_ARM), np.linalg.norm(_FOREARM)
+    a_u = math.atan2(_UPPER_ARM[0], _UPPER_ARM[1])
+    a_f = math.atan2(_FOREARM[0], _FOREARM[1])
+    c = (np.einsum("ij,ij->i", wrist, wrist) - l1 * l1 - l2 * l2) / (2 * l1 * l2)
+    ok = np.abs(c) <= 1.0
+    gamma = np.arctan2(wrist[:, 0], wrist[:, 1])
+    acos = np.arccos(np.clip(c, -1.0, 1.0))
+    holds = np.zeros(reach_m.shape, dtype=bool)
+    for delta in (acos, -acos):
+        a = gamma + np.arctan2(l2 * np.sin(delta), l1 + l2 * np.cos(delta))
+        q2 = a - a_u
+        q4 = delta - a_u + a_f
+        q6 = q2 - q4
+        inside = np.ones(reach_m.shape, dtype=bool)
+        for k, q in ((1, q2), (3, q4), (5, q6)):
+            inside &= (q >= lower[k] - 1e-9) & (q <= upper[k] + 1e-9)
+        holds |= ok & inside
+    return holds
 
 
 @lru_cache(maxsize=1024)
@@ -122,12 +151,15 @@ def planar_reach_m(tool_z_m: float) -> tuple[float, float]:
     tool centre at height `tool_z_m` [m], pointing down (joint 7 at zero; its yaw is the
     waypoints' business, `planning.waypoints`); (inf, -inf) where it holds it nowhere.
     Within the band every reach works (the two-link arm's reach at a height is one
-    interval; `tests/robot/test_kinematics.py` scans it)."""
+    interval; `tests/planning/test_reach.py` scans it)."""
 
     def holds(reach: float) -> bool:
         return planar_ik((reach, 0.0, tool_z_m), math.pi / 4) is not None
 
-    inside = [r for r in _REACH_PROBES_M if holds(r)]
+    probes = _REACH_PROBES_M
+    inside = np.flatnonzero(_holds_at_bearing_zero(probes, tool_z_m))
+    # the vectorised form may differ from planar_ik in the last bits at an edge
+    inside = [k for k in (inside[:1].tolist() + inside[-1:].tolist()) if holds(probes[k])]
     if not inside:
         return (math.inf, -math.inf)
 
@@ -137,16 +169,36 @@ def planar_reach_m(tool_z_m: float) -> tuple[float, float]:
             good, bad = (mid, bad) if holds(mid) else (good, mid)
         return good
 
-    return (edge(inside[0], inside[0] - 0.005), edge(inside[-1], inside[-1] + 0.005))
+    step = float(probes[1] - probes[0])
+    first, last = probes[inside[0]], probes[inside[-1]]
+    return (float(edge(first, first - step)), float(edge(last, last + step)))
+
+
+def planar_reach_between_m(z_low_m: float, z_high_m: float) -> tuple[float, float]:
+    """The reach band [m] that holds at every height from `z_low_m` to `z_high_m` [m] (a
+    vertical descent or climb): the largest nearest and the smallest farthest reach over
+    heights every 5 mm and both ends (`planar_reach_m`)."""
+    lo, hi = sorted((float(z_low_m), float(z_high_m)))
+    n = max(1, math.ceil((hi - lo) / 0.005))
+    bands = [planar_reach_m(round(lo + (hi - lo) * k / n, 6)) for k in range(n + 1)]
+    return (max(b[0] for b in bands), min(b[1] for b in bands))
+
+
+def warm_reach(heights_m: Sequence[float] = tuple(0.01 * k for k in range(51))) -> None:
+    """Compute `planar_reach_m` at the planners' grid heights once, in a process that
+    forks trials (`eval.executors`), so that every trial inherits them."""
+    for z in heights_m:
+        planar_reach_m(round(float(z), 6))
 
 
 def planar_reachable(xy_m: np.ndarray, tool_z_m: float) -> np.ndarray:
     """(...,) bool: whether the executor's planar posture holds the tool over each of the
     points `xy_m` (..., 2) [m] at height `tool_z_m` [m] (within `planar_reach_m`). Outside,
-    the executor falls back to PyBullet's IK, which does not get there either: a start at
-    x = 0.21 m planned a descent to 0.244 m from the base axis at 0.10 m high, and the tool
-    stalled 2 cm short (`mixed_s5_008`); a plan along the far edge stalled at 0.807 m,
-    planar IK's end at that height (`mixed_s1_005`)."""
+    the executor falls back to PyBullet's IK, which does not get there either: on a
+    generated scene with the start at x = 0.21 m, a descent point 0.244 m from the base
+    axis at 0.10 m high left the tool stalled 2 cm short of it, and a plan along the far
+    edge of another stalled at 0.807 m, planar IK's end at that height
+    (`docs/architecture.md`, "One robot model")."""
     near, far = planar_reach_m(round(float(tool_z_m), 6))
     reach = np.hypot(xy_m[..., 0], xy_m[..., 1])
     return (reach >= near) & (reach <= far)
