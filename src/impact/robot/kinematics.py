@@ -177,14 +177,16 @@ def planar_reach_m(tool_z_m: float) -> tuple[float, float]:
 def planar_reach_between_m(z_low_m: float, z_high_m: float) -> tuple[float, float]:
     """The reach band [m] that holds at every height from `z_low_m` to `z_high_m` [m] (a
     vertical descent or climb): the largest nearest and the smallest farthest reach over
-    heights every 5 mm and both ends (`planar_reach_m`)."""
+    both ends and the whole 5 mm heights between (`planar_reach_m`, so that every height
+    but the ends is one `warm_reach` computed)."""
     lo, hi = sorted((float(z_low_m), float(z_high_m)))
-    n = max(1, math.ceil((hi - lo) / 0.005))
-    bands = [planar_reach_m(round(lo + (hi - lo) * k / n, 6)) for k in range(n + 1)]
+    inner = range(math.floor(lo / 0.005) + 1, math.ceil(hi / 0.005))
+    heights = (lo, *(round(0.005 * k, 6) for k in inner), hi)
+    bands = [planar_reach_m(round(z, 6)) for z in heights]
     return (max(b[0] for b in bands), min(b[1] for b in bands))
 
 
-def warm_reach(heights_m: Sequence[float] = tuple(0.01 * k for k in range(51))) -> None:
+def warm_reach(heights_m: Sequence[float] = tuple(0.005 * k for k in range(121))) -> None:
     """Compute `planar_reach_m` at the planners' grid heights once, in a process that
     forks trials (`eval.executors`), so that every trial inherits them."""
     for z in heights_m:
