@@ -103,13 +103,12 @@ def start_states(search, si: int, sj: int, sb: int) -> tuple[list[tuple[tuple, f
                 f"({height:.2f} m)",
             )
         near, far = planar_reach_between_m(m.travel_height_m, height)
-        origin, cell = search.grid.origin[:2], search.grid.cell_m
-        kept = []
-        for s, g0 in sources:
-            x, y = origin + (np.array(s[:2]) + 0.5) * cell
-            if s not in search.transits or near <= math.hypot(x, y) <= far:
-                kept.append((s, g0))
-        sources = kept
+        sources = [
+            (s, g0)
+            for s, g0 in sources
+            if s not in search.transits
+            or near <= math.hypot(*search.grid.cell_centre_xy(s[0], s[1])) <= far
+        ]
         if not sources:
             return (
                 [],

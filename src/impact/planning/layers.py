@@ -228,13 +228,8 @@ def build_layers(
 def reachable_cells(maps: CostMaps, tool_z_m: float) -> np.ndarray:
     """(nx, ny) bool: the map's cells over whose centre the executor's planar posture holds
     the tool at height `tool_z_m` [m] (`robot.kinematics.planar_reachable`)."""
-    nx, ny = maps.grid.shape_2d
-    cell = maps.grid.cell_m
-    ox, oy = maps.grid.origin[:2]
-    xs = ox + (np.arange(nx) + 0.5) * cell
-    ys = oy + (np.arange(ny) + 0.5) * cell
-    xy = np.stack(np.meshgrid(xs, ys, indexing="ij"), axis=-1)
-    return planar_reachable(xy, tool_z_m)
+    ii, jj = np.indices(maps.grid.shape_2d)
+    return planar_reachable(maps.grid.cell_centre_xy(ii, jj), tool_z_m)
 
 
 def relaxed_cost_to_go(

@@ -140,13 +140,11 @@ def unreachable_voxels(problem: PlanProblem) -> np.ndarray:
     maps = problem.maps
     g = maps.grid
     nz = maps.labels.shape[2]
-    out = np.zeros(maps.labels.shape, dtype=bool)
     if not problem.motion.arm_reach:
-        return out
-    for kz in range(nz):
-        z = g.origin[2] + kz * g.cell_m
-        out[:, :, kz] = ~(reachable_cells(maps, z) & reachable_cells(maps, z + g.cell_m))
-    return out
+        return np.zeros(maps.labels.shape, dtype=bool)
+    # voxel kz spans the heights of levels kz and kz + 1
+    levels = [reachable_cells(maps, g.origin[2] + k * g.cell_m) for k in range(nz + 1)]
+    return np.stack([~(levels[k] & levels[k + 1]) for k in range(nz)], axis=-1)
 
 
 def build_grids(

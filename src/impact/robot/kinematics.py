@@ -158,9 +158,13 @@ def planar_reach_m(tool_z_m: float) -> tuple[float, float]:
 
     probes = _REACH_PROBES_M
     inside = np.flatnonzero(_holds_at_bearing_zero(probes, tool_z_m))
-    # the vectorised form may differ from planar_ik in the last bits at an edge
-    inside = [k for k in (inside[:1].tolist() + inside[-1:].tolist()) if holds(probes[k])]
-    if not inside:
+    # The vectorised form may differ from planar_ik in the last bits at an edge: step
+    # inward until planar_ik itself holds the tool there.
+    while len(inside) and not holds(probes[inside[0]]):
+        inside = inside[1:]
+    while len(inside) and not holds(probes[inside[-1]]):
+        inside = inside[:-1]
+    if not len(inside):
         return (math.inf, -math.inf)
 
     def edge(good: float, bad: float) -> float:
