@@ -12,9 +12,9 @@ from hypothesis import strategies as st
 from synthetic import disc, make_maps, rect
 
 from impact.planning.astar import AStarOptions, ContactAwareAStar, _Search
-from impact.planning.config import AStarConfig, MotionConfig
+from impact.planning.config import AStarConfig, Budget, MotionConfig
 from impact.planning.descent import start_states
-from impact.planning.layers import build_layers
+from impact.planning.layers import _blocked_shifts, build_layers
 from impact.planning.types import (
     MapKind,
     PlanProblem,
@@ -539,3 +539,30 @@ def test_an_avoided_object_is_neither_pushed_nor_passed_over(wall_maps, motion):
     box = wall_maps.footprints["box"]
     crossed = [c for c in cells_on_path(wall_maps, result) if 0 <= c[0] < S[0] and box[c]]
     assert crossed == []
+
+
+def test_the_budget_message_names_the_limit_that_ended_the_search(wall_maps):
+    problem = PlanProblem(wall_maps, WALL_START, motion=BASE_ONLY, budget=Budget(expansions=50))
+    result = ContactAwareAStar(IMPACT).plan(problem, np.random.default_rng(0))
+    assert result.status is PlanStatus.BUDGET_EXHAUSTED and result.expansions == 50
+    assert (
+        result.message == "the 50-expansion budget (per travel height) ran out after 50 expansions"
+    )
+
+
+def test_a_push_may_carry_an_object_partly_but_not_mostly_off_the_map():
+    """A 4 x 4 footprint against the map's far edge (rows 6-9 of 10): a shift of 2 rows
+    leaves half of it on the map, 3 rows leave a quarter; a forbidden cell still blocks."""
+    fp = np.zeros((10, 10), dtype=bool)
+    fp[6:10, 3:7] = True
+    forbidden = np.zeros((10, 10), dtype=bool)
+    forbidden[7, 9] = True  # 3 columns to the left of the footprint's edge
+    blocked = _blocked_shifts(fp, forbidden)
+    centre = (9, 9)  # shift (0, 0) in the 'full' correlation
+
+    def at(di: int, dj: int) -> bool:
+        return bool(blocked[centre[0] + di, centre[1] + dj])
+
+    assert not at(0, 0) and not at(2, 0) and at(3, 0) and at(4, 0)
+    assert not at(-6, 0) and not at(0, 2) and at(0, 3)  # into the forbidden cell
+    assert not at(0, -5) and at(0, -6)  # half off the near side, then more

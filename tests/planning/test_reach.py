@@ -9,10 +9,14 @@ import numpy as np
 import pytest
 from test_one_robot_model import workspace_maps
 
+from impact.costmap.build import build_cost_maps
+from impact.perception.fusion import EMPTY, TABLE, LabelledVoxels
+from impact.perception.grid import VoxelGrid
 from impact.planning.config import AStarConfig, MotionConfig
 from impact.planning.layers import build_layers, reachable_cells
 from impact.planning.sampling import blocked_poses, unreachable_voxels
 from impact.planning.types import PlanProblem, ToolPose
+from impact.planning.waypoints import approach_point
 from impact.robot.kinematics import (
     planar_ik,
     planar_reach_between_m,
@@ -84,3 +88,29 @@ def test_a_descent_is_held_only_where_every_height_on_it_is():
     near, far = planar_reach_between_m(0.04, 0.30)
     assert near == pytest.approx(planar_reach_m(0.115)[0], abs=2e-3) and near > 0.25
     assert far == planar_reach_m(0.30)[1]  # the far edge shrinks with height up there
+
+
+def _far_target_maps():
+    """A target 0.80-0.84 m out along y = 0, past the arm's far edge at touch height."""
+    grid = VoxelGrid((0.20, -0.40, 0.0), 0.01, (65, 80, 40))
+    names = ("target", TABLE)
+    labels = np.full(grid.shape, EMPTY, dtype=np.int16)
+    labels[:, :, 0] = names.index(TABLE)
+    labels[60:64, 38:42, 1:6] = names.index("target")
+    voxels = LabelledVoxels(grid, labels, names, {n: 100 for n in names})
+    return build_cost_maps(voxels, {"target": -1}, "target", np.random.default_rng(0))
+
+
+def test_the_last_approach_stops_where_the_arm_still_holds_the_tool():
+    """The last move of at most 3 cm toward the target's nearest cell (0.805 m out) ends
+    inside the far edge at touch height, on the same line; without the reach check it
+    ends at the cell centre."""
+    maps = _far_target_maps()
+    z = 0.04
+    far = planar_reach_m(z)[1]
+    assert far < 0.805
+    held = approach_point(PlanProblem(maps, ToolPose(0.3, 0.0, 0.0)), 0.79, 0.0015, z)
+    assert bool(planar_reachable(np.array(held), z))
+    assert far - 2e-4 < math.hypot(*held) <= far
+    unchecked = PlanProblem(maps, ToolPose(0.3, 0.0, 0.0), motion=MotionConfig(arm_reach=False))
+    assert approach_point(unchecked, 0.79, 0.0015, z) == pytest.approx((0.805, 0.005))

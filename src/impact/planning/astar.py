@@ -77,13 +77,26 @@ class ContactAwareAStar:
         but kept for the protocol."""
         del rng
         t0 = time.perf_counter()
-        result = None
+        result, expansions, heights = None, 0, 0
         for height in travel_heights(problem):
             motion = problem.motion.model_copy(update={"travel_height_m": height})
             result = self._plan_at(dataclasses.replace(problem, motion=motion), t0)
+            expansions += result.expansions
+            heights += 1
             if result.found:
                 break
-        return result
+        # One budget for all heights: say which limit ended the search, over all of them.
+        message = result.message
+        if result.status is PlanStatus.BUDGET_EXHAUSTED:
+            budget = problem.budget
+            limit = (
+                f"the {budget.expansions}-expansion budget (per travel height)"
+                if result.expansions >= budget.expansions
+                else f"the {budget.time_s:g} s budget"
+            )
+            over = f" over {heights} travel heights" if heights > 1 else ""
+            message = f"{limit} ran out after {expansions} expansions{over}"
+        return dataclasses.replace(result, expansions=expansions, message=message)
 
     def _plan_at(self, problem: PlanProblem, t0: float) -> PlanResult:
         opts, cfg, maps = self.options, problem.config, problem.maps
@@ -406,7 +419,7 @@ class _Search:
                     planner,
                     PlanStatus.BUDGET_EXHAUSTED,
                     expansions,
-                    message=f"stopped after {expansions} expansions",
+                    message="",  # `plan` says which budget ran out
                 )
             for s2, step_cost, action, pushes in self.successors(s, meta[s]):
                 g2 = gs + step_cost

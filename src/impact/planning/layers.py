@@ -277,16 +277,11 @@ def _low_objects(maps: CostMaps, travel_height_m: float, hand_above_m: float) ->
 
 
 def _blocked_shifts(fp: np.ndarray, forbidden: np.ndarray) -> np.ndarray:
-    """Displacements that put the footprint on a forbidden cell or partly off the map."""
-    nx, ny = fp.shape
+    """Displacements that put the footprint on a forbidden cell or mostly off the map: past
+    the map's edge the table goes on (M' scores such a push outcome safe), but an object
+    must keep at least half its cells where the cameras watch."""
     overlap = signal.fftconvolve(forbidden.astype(float), fp[::-1, ::-1].astype(float), "full")
     blocked = overlap > 0.5
-    # Off the map: the shifted footprint's bounding box must stay inside.
-    cells = np.argwhere(fp)
-    (i0, j0), (i1, j1) = cells.min(axis=0), cells.max(axis=0)
-    sx = np.arange(-(nx - 1), nx)
-    sy = np.arange(-(ny - 1), ny)
-    ok_x = (i0 + sx >= 0) & (i1 + sx < nx)
-    ok_y = (j0 + sy >= 0) & (j1 + sy < ny)
-    blocked |= ~(ok_x[:, None] & ok_y[None, :])
+    on_map = signal.fftconvolve(np.ones(fp.shape), fp[::-1, ::-1].astype(float), "full")
+    blocked |= on_map < 0.5 * fp.sum() - 0.5
     return blocked

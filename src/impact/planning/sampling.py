@@ -377,7 +377,7 @@ class SamplingPlanner:
         pts = np.asarray(payload)
         # Like the A* plans: end at touch height, closing in on the target.
         z_touch = min(float(pts[-1, 2]), touch_height_m(problem))
-        tx, ty = approach_point(problem, float(pts[-1, 0]), float(pts[-1, 1]))
+        tx, ty = approach_point(problem, float(pts[-1, 0]), float(pts[-1, 1]), z_touch)
         pts = np.vstack([pts, [pts[-1, 0], pts[-1, 1], z_touch], [tx, ty, z_touch]])
         yaw = problem.start.yaw
         waypoints = tuple(ToolWaypoint(float(x), float(y), float(z), yaw) for x, y, z in pts)

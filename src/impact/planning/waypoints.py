@@ -17,6 +17,7 @@ from impact.planning.types import (
     ToolWaypoint,
     Transit,
 )
+from impact.robot.kinematics import planar_reachable
 
 
 def _short_turn(yaw: float, previous: float) -> float:
@@ -93,7 +94,7 @@ def plan_waypoints(
         ends.append(len(rows))
     z_touch = touch_height_m(problem)
     rows.append((x, y, z_touch, goal_yaw))
-    tx, ty = approach_point(problem, x, y)
+    tx, ty = approach_point(problem, x, y, z_touch)
     rows.append((tx, ty, z_touch, goal_yaw))
     yaws = arm_yaws([(r[0], r[1]) for r in rows], [r[3] for r in rows], m.yaw_window_rad)
     start = ToolWaypoint(problem.start.x, problem.start.y, m.approach_height_m, problem.start.yaw)
@@ -103,9 +104,11 @@ def plan_waypoints(
     return tuple(_dedupe(out))
 
 
-def approach_point(problem: PlanProblem, x: float, y: float) -> tuple[float, float]:
-    """Where the tool closes in on the target at the end: toward its nearest cell centre,
-    at most `touch_overshoot_m` away, so the fingers make contact instead of hovering."""
+def approach_point(problem: PlanProblem, x: float, y: float, z_m: float) -> tuple[float, float]:
+    """Where the tool closes in on the target at the end, at height `z_m` [m]: toward its
+    nearest cell centre, at most `touch_overshoot_m` away, so the fingers make contact
+    instead of hovering; and, with `MotionConfig.arm_reach`, no farther along that line
+    than the executor's posture holds the tool (`robot.kinematics.planar_reachable`)."""
     maps = problem.maps
     cells = np.argwhere(maps.footprints[maps.target])
     if len(cells) == 0:
@@ -115,10 +118,26 @@ def approach_point(problem: PlanProblem, x: float, y: float) -> tuple[float, flo
     near = centres[int(np.argmin(d))]
     step = float(d.min())
     limit = problem.motion.touch_overshoot_m
-    if step <= limit:
-        return float(near[0]), float(near[1])
-    f = limit / step
-    return float(x + f * (near[0] - x)), float(y + f * (near[1] - y))
+    f = 1.0 if step <= limit else limit / step
+
+    def at(t: float) -> tuple[float, float]:
+        return float(x + t * (near[0] - x)), float(y + t * (near[1] - y))
+
+    if problem.motion.arm_reach:
+        f = _held_fraction(at, f, z_m)
+    return at(f)
+
+
+def _held_fraction(at, f: float, z_m: float) -> float:
+    """The largest fraction in [0, f] (to 0.1 mm over 3 cm) whose point `at(t)` the arm holds
+    at `z_m`, found by bisection from the start (fraction 0), which the plan holds."""
+    if planar_reachable(np.asarray(at(f)), z_m):
+        return f
+    good, bad = 0.0, f
+    for _ in range(9):
+        mid = 0.5 * (good + bad)
+        good, bad = (mid, bad) if planar_reachable(np.asarray(at(mid)), z_m) else (good, mid)
+    return good
 
 
 def _dedupe(points: list[ToolWaypoint]) -> list[ToolWaypoint]:
