@@ -556,7 +556,7 @@ def test_a_push_may_carry_an_object_partly_but_not_mostly_off_the_map():
     fp = np.zeros((10, 10), dtype=bool)
     fp[6:10, 3:7] = True
     forbidden = np.zeros((10, 10), dtype=bool)
-    forbidden[7, 9] = True  # 3 columns to the left of the footprint's edge
+    forbidden[7, 9] = True  # 3 columns past the footprint's last column (6)
     blocked = _blocked_shifts(fp, forbidden)
     centre = (9, 9)  # shift (0, 0) in the 'full' correlation
 
@@ -566,3 +566,20 @@ def test_a_push_may_carry_an_object_partly_but_not_mostly_off_the_map():
     assert not at(0, 0) and not at(2, 0) and at(3, 0) and at(4, 0)
     assert not at(-6, 0) and not at(0, 2) and at(0, 3)  # into the forbidden cell
     assert not at(0, -5) and at(0, -6)  # half off the near side, then more
+
+
+def test_an_odd_footprint_keeps_more_than_half_on_the_map():
+    """3 cells in a row against the far edge: 2 on the map is more than half, 1 is not."""
+    fp = np.zeros((6, 6), dtype=bool)
+    fp[3:6, 2] = True
+    blocked = _blocked_shifts(fp, np.zeros((6, 6), dtype=bool))
+    assert not blocked[5 + 1, 5] and blocked[5 + 2, 5]
+
+
+def test_the_budget_message_counts_the_expansions_of_every_travel_height(wall_maps):
+    """With the raised travel height too, each height stops at the 50-expansion budget."""
+    motion = MotionConfig(arm_reach=False)
+    problem = PlanProblem(wall_maps, WALL_START, motion=motion, budget=Budget(expansions=50))
+    result = ContactAwareAStar(IMPACT).plan(problem, np.random.default_rng(0))
+    assert result.status is PlanStatus.BUDGET_EXHAUSTED and result.expansions == 100
+    assert result.message.endswith("ran out after 100 expansions over 2 travel heights")

@@ -55,3 +55,18 @@ def test_another_object_set_moving_strays_too():
     before, after = scene((20, 30)), scene((30, 30), glass_at=(50, 66))
     (stray,) = strays(before, after, push(0.10, 0.0))
     assert stray.name == "glass" and not stray.pushed
+
+
+def test_a_box_pushed_half_off_the_map_that_landed_triggers_nothing():
+    """A 20-cell box pushed 20 cm to the map's far edge: the cameras see the half left on
+    the map, 5 cm short of the whole box's predicted centroid; that is where it should be."""
+
+    def maps(x0: int):
+        boxes = {"target": (disc(S, 52, 20, 3), -1), "box": (rect(S, x0, x0 + 20, 30, 38), 2)}
+        return make_maps(S, boxes, "target")
+
+    before, after = maps(30), maps(50)
+    assert strays(before, after, push(0.20, 0.0)) == ()
+    short = maps(40)  # 10 cm short: all of it still on the map, its centre 5 cm short
+    (stray,) = strays(before, short, push(0.20, 0.0))
+    assert stray.name == "box" and abs(stray.off_m - 0.05) < 1e-9

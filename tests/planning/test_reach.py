@@ -112,5 +112,8 @@ def test_the_last_approach_stops_where_the_arm_still_holds_the_tool():
     held = approach_point(PlanProblem(maps, ToolPose(0.3, 0.0, 0.0)), 0.79, 0.0015, z)
     assert bool(planar_reachable(np.array(held), z))
     assert far - 2e-4 < math.hypot(*held) <= far
+    # on the line from the tool toward the nearest cell centre (0.805, 0.005), not beyond it
+    (ax, ay), (bx, by) = (held[0] - 0.79, held[1] - 0.0015), (0.805 - 0.79, 0.005 - 0.0015)
+    assert abs(ax * by - ay * bx) < 1e-12 and 0 < ax < bx
     unchecked = PlanProblem(maps, ToolPose(0.3, 0.0, 0.0), motion=MotionConfig(arm_reach=False))
     assert approach_point(unchecked, 0.79, 0.0015, z) == pytest.approx((0.805, 0.005))

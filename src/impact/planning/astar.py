@@ -572,8 +572,10 @@ class _Search:
         key = (o.name, d_from, d_to)
         if key not in self._sweeps:
             nx, ny = self.L.shape
+            # A displacement past the table of shifts would take the object off the map.
             self._sweeps[key] = any(
-                o.blocked[sx + nx - 1, sy + ny - 1] for sx, sy in _segment(d_from, d_to)
+                not (abs(sx) < nx and abs(sy) < ny) or o.blocked[sx + nx - 1, sy + ny - 1]
+                for sx, sy in _segment(d_from, d_to)
             )
         return self._sweeps[key]
 

@@ -31,7 +31,8 @@ class ObjectLayer:
     invalid because they overlap more than `max_brush_cells` of the object or a cell of M'
     above `max_cell_cost`. blocked: (2nx-1, 2ny-1) bool over
     displacements (dx + nx - 1, dy + ny - 1): the object would touch a high-cost object or the
-    target, or leave the map. boundary: (K, 2) cells, normals (K, 2), values (K,).
+    target, or leave less than half of it on the map. boundary: (K, 2) cells, normals (K, 2),
+    values (K,).
     """
 
     name: str
@@ -283,5 +284,5 @@ def _blocked_shifts(fp: np.ndarray, forbidden: np.ndarray) -> np.ndarray:
     overlap = signal.fftconvolve(forbidden.astype(float), fp[::-1, ::-1].astype(float), "full")
     blocked = overlap > 0.5
     on_map = signal.fftconvolve(np.ones(fp.shape), fp[::-1, ::-1].astype(float), "full")
-    blocked |= on_map < 0.5 * fp.sum() - 0.5
+    blocked |= 2 * np.rint(on_map) < fp.sum()
     return blocked

@@ -79,7 +79,13 @@ def strays(
         if c1 is None:
             out.append(Stray(name, math.inf, 0.0, pushed))
             continue
-        off = float(np.hypot(*(c1 - (c0 + np.asarray(d)))))
+        expected = c0 + np.asarray(d)
+        if np.count_nonzero(predicted) < np.count_nonzero(before.footprints[name]):
+            # Pushed partly off the map: the cameras see only the part on it, so compare
+            # with the centroid of that part (plus the push's remainder below a cell).
+            rest = np.asarray(d) - np.asarray(shift) * grid.cell_m
+            expected = _centroid(grid, predicted) + rest
+        off = float(np.hypot(*(c1 - expected)))
         overlap = _iou(predicted, seen)
         if off > tol.position_m or overlap < tol.min_overlap:
             out.append(Stray(name, off, overlap, pushed))
