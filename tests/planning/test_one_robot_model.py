@@ -21,23 +21,31 @@ CELL = 0.01
 SHAPE = (65, 80, 40)  # the default workspace: x 0.20-0.85, y -0.40-0.40, z 0-0.40 m
 
 
-def workspace_maps() -> object:
-    """A target, a 0.38 m post (taller than any bundled object), a 0.14 m box and a 0.06 m
-    box, as columns on the default workspace grid (robot base at the origin)."""
+def column_maps(columns: dict[str, tuple[tuple[int, int, int, int], int, int]]) -> object:
+    """Cost maps of objects standing as columns on the default workspace grid (robot base
+    at the origin): {name: ((i0, i1, j0, j1) cells, top in cells, cost)}; "target" costs -1."""
     grid = VoxelGrid((0.20, -0.40, 0.0), CELL, SHAPE)
-    names = ("target", "post", "box", "low", TABLE)
+    names = (*columns, TABLE)
     labels = np.full(SHAPE, EMPTY, dtype=np.int16)
     labels[:, :, 0] = names.index(TABLE)
-    for name, (i0, i1, j0, j1), top in (
-        ("target", (45, 49, 38, 42), 10),
-        ("post", (28, 31, 46, 49), 38),
-        ("box", (36, 42, 22, 30), 14),
-        ("low", (20, 30, 56, 64), 6),
-    ):
+    for name, ((i0, i1, j0, j1), top, _) in columns.items():
         labels[i0:i1, j0:j1, 1:top] = names.index(name)
     voxels = LabelledVoxels(grid, labels, names, {n: 100 for n in names})
-    costs = {"target": -1, "post": 9, "box": 8, "low": 7}
+    costs = {name: cost for name, (_, _, cost) in columns.items()}
     return build_cost_maps(voxels, costs, "target", np.random.default_rng(0))
+
+
+def workspace_maps() -> object:
+    """A target, a 0.38 m post (taller than any bundled object), a 0.14 m box and a 0.06 m
+    box."""
+    return column_maps(
+        {
+            "target": ((45, 49, 38, 42), 10, -1),
+            "post": ((28, 31, 46, 49), 38, 9),
+            "box": ((36, 42, 22, 30), 14, 8),
+            "low": ((20, 30, 56, 64), 6, 7),
+        }
+    )
 
 
 @pytest.mark.parametrize("travel_cells", [4, 10])

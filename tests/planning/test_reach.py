@@ -7,11 +7,8 @@ import math
 
 import numpy as np
 import pytest
-from test_one_robot_model import workspace_maps
+from test_one_robot_model import column_maps, workspace_maps
 
-from impact.costmap.build import build_cost_maps
-from impact.perception.fusion import EMPTY, TABLE, LabelledVoxels
-from impact.perception.grid import VoxelGrid
 from impact.planning.config import AStarConfig, MotionConfig
 from impact.planning.layers import build_layers, reachable_cells
 from impact.planning.sampling import blocked_poses, unreachable_voxels
@@ -92,13 +89,7 @@ def test_a_descent_is_held_only_where_every_height_on_it_is():
 
 def _far_target_maps():
     """A target 0.80-0.84 m out along y = 0, past the arm's far edge at touch height."""
-    grid = VoxelGrid((0.20, -0.40, 0.0), 0.01, (65, 80, 40))
-    names = ("target", TABLE)
-    labels = np.full(grid.shape, EMPTY, dtype=np.int16)
-    labels[:, :, 0] = names.index(TABLE)
-    labels[60:64, 38:42, 1:6] = names.index("target")
-    voxels = LabelledVoxels(grid, labels, names, {n: 100 for n in names})
-    return build_cost_maps(voxels, {"target": -1}, "target", np.random.default_rng(0))
+    return column_maps({"target": ((60, 64, 38, 42), 6, -1)})
 
 
 def test_the_last_approach_stops_where_the_arm_still_holds_the_tool():

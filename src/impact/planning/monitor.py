@@ -83,8 +83,9 @@ def strays(
         if np.count_nonzero(predicted) < np.count_nonzero(before.footprints[name]):
             # Pushed partly off the map: the cameras see only the part on it, so compare
             # with the centroid of that part (plus the push's remainder below a cell).
-            rest = np.asarray(d) - np.asarray(shift) * grid.cell_m
-            expected = _centroid(grid, predicted) + rest
+            on_map = _centroid(grid, predicted)
+            if on_map is not None:
+                expected = on_map + (np.asarray(d) - np.asarray(shift) * grid.cell_m)
         off = float(np.hypot(*(c1 - expected)))
         overlap = _iou(predicted, seen)
         if off > tol.position_m or overlap < tol.min_overlap:
