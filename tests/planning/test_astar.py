@@ -353,11 +353,13 @@ def test_the_hand_passes_over_low_objects_where_only_the_fingers_meet_them():
     assert solve(high, ToolPose(0.08, 0.40, 0.0)).status is PlanStatus.NO_PATH
 
 
+@pytest.mark.parametrize("graze", [0, 1], ids=["overlap", "graze"])
 @pytest.mark.parametrize("shift", [(0, 0), (0, 9), (-4, -13), (7, 3)])
-def test_tabulated_placements_equal_the_per_state_penalty(wall_maps, shift):
+def test_tabulated_placements_equal_the_per_state_penalty(wall_maps, shift, graze):
     """The search prices moves from a table per arrangement D and pushes with `penalty`:
     both must give the same P(s), and agree on which placements are invalid."""
-    problem = PlanProblem(wall_maps, WALL_START, motion=HAND_MADE)
+    config = AStarConfig(graze_margin_cells=graze)
+    problem = PlanProblem(wall_maps, WALL_START, config=config, motion=HAND_MADE)
     layers = build_layers(
         wall_maps, wall_maps.M_prime, ("box",), ("wall_a", "wall_b"), problem.gripper,
         problem.config, arm_reach=False,
@@ -583,3 +585,97 @@ def test_the_budget_message_counts_the_expansions_of_every_travel_height(wall_ma
     result = ContactAwareAStar(IMPACT).plan(problem, np.random.default_rng(0))
     assert result.status is PlanStatus.BUDGET_EXHAUSTED and result.expansions == 100
     assert result.message.endswith("ran out after 100 expansions over 2 travel heights")
+
+
+def _near_cells(maps, footprint, result, margin: int) -> int:
+    """The most cells of `footprint` grown by `margin` under the hand along the plan."""
+    from scipy import ndimage
+
+    grown = ndimage.binary_dilation(footprint, iterations=margin) if margin else footprint
+    pts = [(w.x, w.y, w.yaw) for w in result.waypoints]
+    dense = [
+        (a[0] + t * (b[0] - a[0]), a[1] + t * (b[1] - a[1]), b[2])
+        for a, b in zip(pts[:-1], pts[1:], strict=True)
+        for t in np.linspace(0, 1, 40)
+    ]
+    return max(_cells_under_gripper(maps, grown, *p) for p in dense)
+
+
+def test_a_graze_margin_keeps_the_hand_a_cell_off_a_box_it_could_pass_beside():
+    """A soft box stands across the straight way to the target, open on both sides: the
+    shortest way passes right beside it, the hand's cells next to the box's. Priced as
+    contact within one cell (`graze_margin_cells`), the plan keeps a cell of air between."""
+    shape = (60, 80)
+    box = rect(shape, 24, 34, 25, 55)
+    maps = make_maps(shape, {"target": (disc(shape, 52, 40, 3), -1), "box": (box, 2)}, "target")
+    start = ToolPose(0.08, 0.40, 0.0)
+    config = AStarConfig(max_pushes=0, graze_margin_cells=0)
+    hugging = solve(maps, start, config=config)
+    assert hugging.status is PlanStatus.FOUND
+    assert _near_cells(maps, box, hugging, 0) == 0 and _near_cells(maps, box, hugging, 1) > 0
+    clear = solve(maps, start, config=config.model_copy(update={"graze_margin_cells": 1}))
+    assert clear.status is PlanStatus.FOUND
+    assert _near_cells(maps, box, clear, 1) == 0
+    assert clear.cost.total > hugging.cost.total  # the air costs a little travel
+
+
+def _corridor_past_a_box(glass_beyond: bool):
+    """The only way to the target runs along +x between a high-cost wall and a soft box,
+    20 cells apart, the hand 21 cells across (one yaw bin, no pushes): it passes only by
+    brushing the box. With `glass_beyond` a glass stands 1 cell past the box's far end, set
+    back 2 cells from the way, so the hand passes it without touching it."""
+    shape = (60, 120)
+    objects = {
+        "target": (disc(shape, 54, 60, 3), -1),
+        "box": (rect(shape, 24, 31, 69, 80), 2),
+        "wall": (rect(shape, 20, 36, 0, 49), 9),
+        "wall_beyond": (rect(shape, 20, 36, 80, 120), 9),
+    }
+    if glass_beyond:
+        objects["glass"] = (rect(shape, 32, 36, 71, 80), 9)
+    return make_maps(shape, objects, "target")
+
+
+def test_a_move_that_would_drag_a_box_into_a_glass_is_refused_by_the_directional_search():
+    """Brushing the box while moving along +x drags it along +x (`drag_m`, 3 cm): with the
+    glass 1 cm past its end, IMPACT has no plan; without the glass, or without the
+    directional check (the A* without direction), the brushing way is taken."""
+    start = ToolPose(0.08, 0.60, 0.0)
+    drag = AStarConfig(yaw_bins=1, max_pushes=0, drag_m=0.03)
+    glass = _corridor_past_a_box(glass_beyond=True)
+    assert solve(glass, start, config=drag.model_copy(update={"drag_m": 0.0})).found
+    assert solve(glass, start, config=drag).status is PlanStatus.NO_PATH
+    assert solve(glass, start, options=NODIR, config=drag).found
+    assert solve(_corridor_past_a_box(glass_beyond=False), start, config=drag).found
+
+
+@pytest.mark.parametrize("at_fingers", [True, False])
+def test_the_goal_is_where_the_target_rises_above_the_fingertips(at_fingers):
+    """A bottle: a base 0.08 m tall (radius 6 cells) under a neck 0.20 m tall (radius 1).
+    At 0.10 m the fingertips (0.092 m) pass over the base: with `touch_at_fingers` the goal
+    is exactly the placements whose hand covers a neck cell; without, a hand over the base
+    alone is a goal too."""
+    from impact.costmap.build import build_cost_maps
+    from impact.perception.fusion import EMPTY, TABLE, LabelledVoxels
+    from impact.perception.grid import VoxelGrid
+    from impact.planning.gripper import yaw_of_bin
+    from impact.planning.layers import _corr
+
+    shape, nz = (60, 80), 40
+    base, neck = disc(shape, 40, 40, 6), disc(shape, 40, 40, 1)
+    labels = np.full((*shape, nz), EMPTY, dtype=np.int16)
+    labels[:, :, 0] = 1
+    labels[:, :, 1:8][base] = 0
+    labels[:, :, 1:20][neck] = 0
+    grid = VoxelGrid((0.0, 0.0, 0.0), 0.01, (*shape, nz))
+    voxels = LabelledVoxels(grid, labels, ("target", TABLE), {"target": 100, TABLE: 100})
+    maps = build_cost_maps(voxels, {"target": -1}, "target", np.random.default_rng(0))
+    config = AStarConfig(touch_at_fingers=at_fingers)
+    problem = PlanProblem(maps, ToolPose(0.1, 0.4, 0.0), config=config, motion=HAND_MADE)
+    layers = build_layers(maps, maps.M_prime, (), (), problem.gripper, config, 0.10, None, False)
+    for b in (0, 4):
+        over_neck = _corr(neck, problem.gripper.kernel(yaw_of_bin(b, 12), 0.01)) > 0.5
+        if at_fingers:
+            assert np.array_equal(layers.goal[b], over_neck)
+        else:
+            assert (layers.goal[b] & ~over_neck).any() and over_neck[layers.goal[b]].any()

@@ -211,6 +211,7 @@ class _Search:
                 [a.ravel().tolist() for a in o.mean],
                 [a.ravel().tolist() for a in o.over_max],
                 [a.ravel().tolist() for a in o.count],
+                [a.ravel().tolist() for a in o.graze],
             )
             for o in layers.objects
         ]
@@ -218,6 +219,8 @@ class _Search:
         self._sweeps: dict = {}
         self._placements: dict = {}
         self._depths: dict[int, tuple[list[int], ...]] = {}
+        self._drags: dict[int, tuple[list[int], ...] | None] = {}
+        self.drag_cells = problem.config.drag_m / self.grid.cell_m if opts.directional else 0.0
         self._final_h: dict[int, list[float]] = {}
         self.transits: dict[tuple, tuple[float, float]] = {}  # source -> (C(transit), P)
         self.transit_height = problem.motion.approach_height_m
@@ -251,7 +254,7 @@ class _Search:
             return None
         mean = self.base[b][at]
         contact = False
-        for (hit, omean, over, _), (dx, dy) in zip(self.obj, disp, strict=True):
+        for (hit, omean, over, _, graze), (dx, dy) in zip(self.obj, disp, strict=True):
             oi, oj = i - dx, j - dy
             if 0 <= oi < nx and 0 <= oj < ny:
                 o_at = oi * ny + oj
@@ -260,6 +263,8 @@ class _Search:
                         return None
                     contact = True
                     mean += omean[b][o_at]
+                elif graze[b][o_at]:
+                    contact = True
         cfg = self.cfg
         return cfg.w_mean * max(0.0, mean) + cfg.w_contact * contact + self.prox[b][at]
 
@@ -290,6 +295,7 @@ class _Search:
                 over[dst] = o.over_max[b][src]
                 bad |= hit & over
                 contact |= hit
+                contact[dst] |= o.graze[b][src]
                 mean[dst] += np.where(o.hit[b][src], o.mean[b][src], 0.0)
                 if k < 63:  # an int64 mask; past 63 objects every cell is a candidate
                     beside = ndimage.binary_dilation(hit, structure=ring) & ~hit
@@ -318,6 +324,34 @@ class _Search:
                 depth[dst] += o.near_count[b][src]
             out.append(depth.ravel().tolist())
         table = self._depths[a] = tuple(out)
+        return table
+
+    def drags(self, a: int) -> tuple[list[int], ...]:
+        """For one arrangement D (by id): per yaw bin, flat per cell, a bit mask over
+        NEIGHBOURS of the Moves refused there: the gripper touches or grazes a pushable
+        object that, carried `drag_m` along the move, would touch a forbidden cell."""
+        table = self._drags.get(a)
+        if table is not None:
+            return table
+        disp = self.arrangements[a]
+        L, nx, ny = self.L, self.nx, self.ny
+        r, masks = self.drag_cells, []
+        for o, (dx, dy) in zip(L.objects, disp, strict=True):
+            mask = 0
+            for n, (di, dj, norm) in enumerate(NEIGHBOURS):
+                to = (dx + round(r * di / norm), dy + round(r * dj / norm))
+                if to != (dx, dy) and self._sweep_blocked(o, (dx, dy), to):
+                    mask |= 1 << n
+            masks.append(mask)
+        out = []
+        for b in range(L.bins):
+            bits = np.zeros((nx, ny), dtype=np.int64)
+            for o, (dx, dy), mask in zip(L.objects, disp, masks, strict=True):
+                if mask:
+                    dst, src = _shifted((nx, ny), dx, dy)
+                    bits[dst] |= np.where(o.hit[b][src] | o.graze[b][src], mask, 0)
+            out.append(bits.ravel().tolist())
+        table = self._drags[a] = tuple(out)
         return table
 
     def _lands(self, s) -> bool:
@@ -451,10 +485,13 @@ class _Search:
         depth = self.depths(a) if rule != "brush" else None
         d0 = depth[b][at] if depth is not None else 0
         leave = rule == "leave" and d0 > 0  # touching: only moves that take the gripper off
-        for off, di, dj, c in self._offsets:
+        drag = self.drags(a)[b] if self.drag_cells > 0 else None
+        for n, (off, di, dj, c) in enumerate(self._offsets):
             p = here[at + off]
             if p == inf:
                 continue
+            if drag is not None and drag[at + off] >> n & 1:
+                continue  # the object it touches, dragged along, would meet what it must not
             if depth is not None:
                 d = depth[b][at + off]
                 if d > d0 or (leave and d == d0):

@@ -18,7 +18,7 @@ from scipy import ndimage, signal
 from impact.costmap.maps import CostMaps
 from impact.costmap.push import boundary_cells, reverse_normals
 from impact.planning.config import AStarConfig
-from impact.planning.gripper import GripperFootprint, yaw_of_bin
+from impact.planning.gripper import FINGERTIP_BELOW_TOOL_M, GripperFootprint, yaw_of_bin
 from impact.robot.kinematics import planar_reachable
 from impact.robot.occupancy import arm_meets, wrist_meets
 
@@ -43,6 +43,8 @@ class ObjectLayer:
     # per bin: its cells grown by AStarConfig.contact_margin_cells under the gripper
     # (`move_contact` "leave"; the same as `count` otherwise)
     near_count: tuple[np.ndarray, ...]
+    # per bin: the gripper within AStarConfig.graze_margin_cells of the object (all False at 0)
+    graze: tuple[np.ndarray, ...]
     over_max: tuple[np.ndarray, ...]
     blocked: np.ndarray
     boundary: np.ndarray
@@ -139,6 +141,14 @@ def build_layers(
     dist_fixed = ndimage.distance_transform_edt(~fixed) * cell if fixed.any() else None
 
     target_tall = maps.target not in low
+    # The gripper touches the target where the target stands above its fingertips: with
+    # `touch_at_fingers`, the cells whose column rises half a cell past them (a bottle's
+    # neck at its top, a bowl's rim), else its whole footprint seen from above.
+    reached = target
+    if config.touch_at_fingers:
+        fingertips_m = travel_height_m - FINGERTIP_BELOW_TOOL_M + 0.5 * cell
+        above = target & (maps.column_tops(maps.target) * cell + maps.grid.origin[2] > fingertips_m)
+        reached = above if above.any() else target
     invalid, base_mean, proximity, touch, kcount = [], [], [], [], []
     kernels, finger_kernels = [], []
     for b in range(bins):
@@ -161,7 +171,7 @@ def build_layers(
             proximity.append(np.zeros((nx, ny)))
         # Reaching = touching the target with the gripper: the hand, where the target is
         # tall enough to meet it at travel height, else the fingers (paper Sec. V-D).
-        touch.append(_corr(target, k if target_tall else kf) > 0.5)
+        touch.append(_corr(reached, k if target_tall else kf) > 0.5)
 
     goal = tuple(touch) if goal is None else goal
     heuristic = relaxed_cost_to_go(invalid, list(goal), config.lambda_m)
@@ -183,6 +193,11 @@ def build_layers(
         if config.move_contact == "leave" and config.contact_margin_cells > 0:
             grown = ndimage.binary_dilation(fp, iterations=config.contact_margin_cells)
             near_count = tuple(np.rint(_corr(grown, k)).astype(int) for k in touching)
+        if config.graze_margin_cells > 0:
+            near = ndimage.binary_dilation(fp, iterations=config.graze_margin_cells)
+            graze = tuple(_corr(near, k) > 0.5 for k in touching)
+        else:
+            graze = tuple(np.zeros((nx, ny), dtype=bool) for _ in touching)
         arm_hit = arm_over((name,))
         wrist_hit = wrist_over((name,))
         hit = tuple((c > 0) | arm_hit | w for c, w in zip(count, wrist_hit, strict=True))
@@ -206,6 +221,7 @@ def build_layers(
                 hit,
                 count,
                 near_count,
+                graze,
                 over,
                 blocked,
                 cells,
