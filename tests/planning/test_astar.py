@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import dataclasses
 import heapq
 import math
 
@@ -679,3 +680,33 @@ def test_the_goal_is_where_the_target_rises_above_the_fingertips(at_fingers):
             assert np.array_equal(layers.goal[b], over_neck)
         else:
             assert (layers.goal[b] & ~over_neck).any() and over_neck[layers.goal[b]].any()
+
+
+def test_a_placement_a_cell_beside_a_box_costs_w_contact_more_with_the_graze_margin(wall_maps):
+    """Where the hand covers no cell of the box but one of the box grown by a cell, P(s)
+    with `graze_margin_cells` 1 is P(s) without it plus w_contact, per state and tabulated."""
+    problem = PlanProblem(wall_maps, WALL_START, motion=HAND_MADE)
+    searches = {}
+    for graze in (0, 1):
+        config = AStarConfig(graze_margin_cells=graze)
+        layers = build_layers(
+            wall_maps, wall_maps.M_prime, ("box",), ("wall_a", "wall_b"), problem.gripper,
+            config, arm_reach=False,
+        )  # fmt: skip
+        p = dataclasses.replace(problem, config=config)
+        searches[graze] = (layers, _Search(layers, p, IMPACT, 0.0))
+    layers, search = searches[1]
+    box = layers.objects[0]
+    disp = ((0, 0),)
+    table, _ = search.placements(search.state(0, 0, 0, disp)[3])
+    ny = layers.shape[1]
+    checked = 0
+    for b in (0, 3, 6):
+        beside = box.graze[b] & ~box.hit[b] & ~layers.invalid[b]
+        for i, j in np.argwhere(beside)[:40]:
+            i, j = int(i), int(j)
+            without = searches[0][1].penalty(i, j, b, disp)
+            assert search.penalty(i, j, b, disp) == pytest.approx(without + 3.0)
+            assert table[b][i * ny + j] == pytest.approx(without + 3.0)
+            checked += 1
+    assert checked > 40

@@ -219,7 +219,7 @@ class _Search:
         self._sweeps: dict = {}
         self._placements: dict = {}
         self._depths: dict[int, tuple[list[int], ...]] = {}
-        self._drags: dict[int, tuple[list[int], ...] | None] = {}
+        self._drags: dict[int, tuple[list[int], ...]] = {}
         self.drag_cells = problem.config.drag_m / self.grid.cell_m if opts.directional else 0.0
         self._final_h: dict[int, list[float]] = {}
         self.transits: dict[tuple, tuple[float, float]] = {}  # source -> (C(transit), P)
@@ -328,8 +328,10 @@ class _Search:
 
     def drags(self, a: int) -> tuple[list[int], ...]:
         """For one arrangement D (by id): per yaw bin, flat per cell, a bit mask over
-        NEIGHBOURS of the Moves refused there: the gripper touches or grazes a pushable
-        object that, carried `drag_m` along the move, would touch a forbidden cell."""
+        NEIGHBOURS of the Moves refused into that placement: the gripper touches or grazes
+        a pushable object that, carried `drag_m` along the move, would touch a forbidden
+        cell or leave less than half of itself on the map (a Push's sweep check). Whether
+        the Move approaches the object or leaves it is not asked."""
         table = self._drags.get(a)
         if table is not None:
             return table

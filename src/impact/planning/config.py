@@ -45,9 +45,10 @@ class AStarConfig(BaseModel):
     # Tried on the tuning set, not adopted (docs/architecture.md, "Why pushes miss").
     move_contact: Literal["brush", "no_deeper", "leave"] = "brush"
     contact_margin_cells: int = Field(default=1, ge=0)
-    # A placement whose gripper comes within this many cells of a pushable object, without
-    # overlapping it, is priced as touching it (w_contact): perceived boundaries are good to
-    # about a cell, and a gripper that grazes a box drags it along. 0: only overlap counts.
+    # A placement whose gripper comes within this many cells of a pushable object (counted
+    # along the grid's axes: the footprint grown by a cross), without overlapping it, is
+    # priced as touching it (w_contact): perceived boundaries are good to about a cell, and
+    # a gripper that grazes a box drags it along. 0: only overlap counts.
     graze_margin_cells: int = Field(default=1, ge=0)
     # Directional variants only: a Move whose placement touches (or grazes) a pushable
     # object drags it along; it is refused when the object carried this far [m] along the
@@ -61,9 +62,9 @@ class AStarConfig(BaseModel):
     # other (chosen on the tuning set; False: raised heights only for targets the gripper
     # meets up there).
     descend_to_target: bool = True
-    # The goal is the gripper over a cell of the target that rises above its fingertips at
-    # that height, not any cell of its footprint seen from above (a bottle's shoulder below
-    # the fingers at its neck, a mug's handle below them).
+    # The goal is the gripper over a cell of the target whose column ends more than half a
+    # cell above its fingertips at that height, not any cell of its footprint seen from
+    # above (a bottle's shoulder below the fingers at its neck, a mug's handle below them).
     touch_at_fingers: bool = True
 
     @field_validator("push_fractions")

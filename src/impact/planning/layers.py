@@ -142,12 +142,15 @@ def build_layers(
 
     target_tall = maps.target not in low
     # The gripper touches the target where the target stands above its fingertips: with
-    # `touch_at_fingers`, the cells whose column rises half a cell past them (a bottle's
-    # neck at its top, a bowl's rim), else its whole footprint seen from above.
+    # `touch_at_fingers`, the cells whose column ends more than half a cell past them (a
+    # bottle's neck at its top, a bowl's rim), else its whole footprint seen from above.
+    # Counted in whole voxels, a column ending exactly half a cell past them is not (at a
+    # last descent, fingertips 1.5 cm below the top: the top layer of voxels only).
     reached = target
     if config.touch_at_fingers:
-        fingertips_m = travel_height_m - FINGERTIP_BELOW_TOOL_M + 0.5 * cell
-        above = target & (maps.column_tops(maps.target) * cell + maps.grid.origin[2] > fingertips_m)
+        fingertips_m = travel_height_m - FINGERTIP_BELOW_TOOL_M
+        past = (fingertips_m - maps.grid.origin[2]) / cell + 0.5 + 1e-6  # voxels up
+        above = target & (maps.column_tops(maps.target) > past)
         reached = above if above.any() else target
     invalid, base_mean, proximity, touch, kcount = [], [], [], [], []
     kernels, finger_kernels = [], []
