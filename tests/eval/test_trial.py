@@ -83,6 +83,8 @@ def test_a_rehearsed_trial_times_its_rehearsal_as_planning():
     assert r.error is None and r.status == "found"
     stages = r.stage_times_s
     assert stages["rehearse"] > 0.05  # a PyBullet world built and the plan run in it
-    # planning = the first plan + the rehearsals with their re-plans
-    assert r.planning_time_s == pytest.approx(stages["plan"] + stages["rehearse"], abs=0.02)
+    # planning = the first plan + the rehearsals with their re-plans; the two clocks differ
+    # by the stages' own bookkeeping, far less than the rehearsal they would otherwise lack
+    total = stages["plan"] + stages["rehearse"]
+    assert r.planning_time_s == pytest.approx(total, abs=stages["rehearse"] / 2)
     assert r.ended in (TrialEnd.REACHED, TrialEnd.MISSED, TrialEnd.STUCK)

@@ -39,9 +39,16 @@ HAND_MADE = MotionConfig(arm_reach=False)
 BASE_ONLY = MotionConfig(raised_travel_heights_m=(), arm_reach=False)
 
 
-def solve(maps, start, options=IMPACT, config=None, motion=BASE_ONLY):
-    problem = PlanProblem(maps, start, config=config or AStarConfig(), motion=motion)
+def solve(maps, start, options=IMPACT, config=None, motion=BASE_ONLY, budget=None):
+    problem = PlanProblem(
+        maps, start, config=config or AStarConfig(), motion=motion, budget=budget or Budget()
+    )
     return ContactAwareAStar(options).plan(problem, np.random.default_rng(0))
+
+
+# Searches that take tens of thousands of expansions: ended by expansions, not by the 10 s
+# wall clock, so the answer does not depend on how busy the machine is.
+UNHURRIED = Budget(time_s=600)
 
 
 def cells_on_path(maps, result) -> set[tuple[int, int]]:
@@ -130,12 +137,12 @@ def test_impact_refuses_the_push_into_the_glass_that_nodir_takes():
     maps = make_maps(G, GLASS, "target")
     start = ToolPose(0.08, 0.45, 0.0)
     assert solve(maps, start, CF).status is PlanStatus.NO_PATH  # contact is unavoidable
-    nodir = solve(maps, start, NODIR)
+    nodir = solve(maps, start, NODIR, budget=UNHURRIED)  # 83,000 expansions
     assert nodir.status is PlanStatus.FOUND
     assert [p.object for p in nodir.primitives if isinstance(p, Push)] == ["box"]
     assert pushed_into(maps, nodir, "glass")
-    unchecked = solve(maps, start, AStarOptions("unchecked", directional=False))  # on M'
-    assert pushed_into(maps, unchecked, "glass")
+    unchecked = AStarOptions("unchecked", directional=False)  # on M'
+    assert pushed_into(maps, solve(maps, start, unchecked, budget=UNHURRIED), "glass")
     result = solve(maps, start)
     assert result.status is PlanStatus.NO_PATH
     assert not pushed_into(maps, result, "glass")
@@ -211,9 +218,11 @@ def test_with_no_push_left_the_arrangement_is_its_own_cost_to_go():
     finite = [(f, h) for f, h in zip(final, search.h, strict=True) if math.isfinite(f)]
     assert finite and all(f >= h - 1e-9 for f, h in finite)
     for max_pushes in (1, 2):
-        result = solve(maps, ToolPose(0.08, 0.40, 0.0), config=AStarConfig(max_pushes=max_pushes))
+        config = AStarConfig(max_pushes=max_pushes)
+        result = solve(maps, ToolPose(0.08, 0.40, 0.0), config=config, budget=UNHURRIED)
         assert result.status is PlanStatus.FOUND
-    no_push = solve(maps, ToolPose(0.08, 0.40, 0.0), config=AStarConfig(max_pushes=0))
+    config = AStarConfig(max_pushes=0)
+    no_push = solve(maps, ToolPose(0.08, 0.40, 0.0), config=config, budget=UNHURRIED)
     assert no_push.status is PlanStatus.NO_PATH
 
 
