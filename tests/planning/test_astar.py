@@ -525,13 +525,7 @@ def test_moves_that_may_not_press_deeper_never_brush_a_pushable_object():
     def worst(result) -> int:
         assert result.status is PlanStatus.FOUND
         assert not any(isinstance(p, Push) for p in result.primitives)
-        pts = [(w.x, w.y, w.yaw) for w in result.waypoints]
-        dense = [
-            (a[0] + t * (b[0] - a[0]), a[1] + t * (b[1] - a[1]), b[2])
-            for a, b in zip(pts[:-1], pts[1:], strict=True)
-            for t in np.linspace(0, 1, 40)
-        ]
-        return max(_cells_under_gripper(maps, box, *p) for p in dense)
+        return _near_cells(maps, box, result, 0)
 
     assert worst(solve(maps, start, config=one_yaw)) > 0  # brushes the box on the way
     for rule in ("no_deeper", "leave"):
