@@ -15,7 +15,7 @@ from synthetic import disc, make_maps, rect
 from impact.planning.astar import AStarOptions, ContactAwareAStar, _Search
 from impact.planning.config import AStarConfig, Budget, MotionConfig
 from impact.planning.descent import start_states
-from impact.planning.layers import _blocked_shifts, build_layers
+from impact.planning.layers import _blocked_shifts, build_layers, penalised_cost_to_go
 from impact.planning.types import (
     MapKind,
     PlanProblem,
@@ -213,7 +213,7 @@ def test_with_no_push_left_the_arrangement_is_its_own_cost_to_go():
     search = _Search(layers, problem, IMPACT, 0.0)
     start = search.state(*maps.grid.cell_of_xy(0.08, 0.40), 0, ((0, 0),))
     at = start[0] * search.ny + start[1]
-    final = search.final_cost_to_go(start[3])
+    final = search.cost_to_go(start[3])
     assert math.isfinite(search.h[at]) and math.isinf(final[at])
     finite = [(f, h) for f, h in zip(final, search.h, strict=True) if math.isfinite(f)]
     assert finite and all(f >= h - 1e-9 for f, h in finite)
@@ -713,3 +713,73 @@ def test_a_placement_a_cell_beside_a_box_costs_w_contact_more_with_the_graze_mar
             assert table[b][i * ny + j] == pytest.approx(without + 3.0)
             checked += 1
     assert checked > 40
+
+
+def test_the_penalised_cost_to_go_pays_each_step_and_the_cell_it_enters():
+    """A row of four cells, the goal at the end: from the first, three steps of λ_m = 1 and
+    what entering cells 1, 2 and 3 costs (2 + 0.5 + 0); a cell no yaw fits cuts the row."""
+    enter = np.array([[0.0, 2.0, 0.5, 0.0]])
+    goal = np.array([[False, False, False, True]])
+    assert penalised_cost_to_go(enter, goal, 1.0)[0].tolist() == pytest.approx([5.5, 2.5, 1, 0])
+    enter[0, 1] = math.inf
+    h = penalised_cost_to_go(enter, goal, 1.0)[0]
+    assert math.isinf(h[0]) and math.isinf(h[1]) and h[2] == pytest.approx(1.0)
+    # Two rows: the straight way pays 2 to enter the middle cell, the diagonal way round
+    # pays nothing but the steps (√2 + √2 = 2.83 < 1 + 2 + 1).
+    enter = np.array([[0.0, 2.0, 0.0], [0.0, 0.0, 0.0]])
+    goal = np.array([[False, False, True], [False, False, False]])
+    assert penalised_cost_to_go(enter, goal, 1.0)[0, 0] == pytest.approx(2 * math.sqrt(2))
+
+
+class _UniformCost(_Search):
+    """The same search with h = 0: Dijkstra over the same successors, the optimum to check."""
+
+    def __init__(self, *args, **kwargs):
+        super().__init__(*args, **kwargs)
+        self.h = [0.0 if math.isfinite(h) else h for h in self.h]
+
+    def arrangement_h(self, s, pushes) -> float:
+        return 0.0
+
+
+@pytest.mark.parametrize(
+    ("objects", "start", "options"),
+    [
+        (WALL, WALL_START, IMPACT),  # pushes the box out of the gap
+        (WALL, WALL_START, NODIR),
+        (GAP, ToolPose(0.08, 0.40, 0.0), IMPACT),  # turns to pass the gap
+    ],
+)
+def test_the_arrangement_heuristic_keeps_the_optimum_and_expands_fewer_states(
+    objects, start, options, monkeypatch
+):
+    """h counts the least P(s) of the cells ahead and the floor of a push still to come: the
+    plan's cost is the uniform-cost search's to the last digit, in fewer expansions."""
+    shape = S if objects is WALL else N
+    maps = make_maps(shape, objects, "target")
+    informed = solve(maps, start, options, budget=UNHURRIED)
+    monkeypatch.setattr("impact.planning.astar._Search", _UniformCost)
+    uniform = solve(maps, start, options, budget=UNHURRIED)
+    assert informed.status is PlanStatus.FOUND and uniform.status is PlanStatus.FOUND
+    assert informed.cost.total == pytest.approx(uniform.cost.total, abs=1e-9)
+    assert informed.expansions < uniform.expansions
+
+
+def test_a_plan_that_may_still_push_is_bounded_below_by_a_push_or_the_way_as_it_stands(wall_maps):
+    """At the start, with pushes left, h is at least the relaxed h and at most the way with
+    the box left where it is; with no push allowed, the way as it stands (every P(s) on it)."""
+    problem = PlanProblem(wall_maps, WALL_START, motion=HAND_MADE)
+    layers = build_layers(
+        wall_maps, wall_maps.M_prime, ("box",), ("wall_a", "wall_b"), problem.gripper,
+        problem.config, arm_reach=False,
+    )  # fmt: skip
+    search = _Search(layers, problem, IMPACT, 0.0)
+    start = search.state(*wall_maps.grid.cell_of_xy(0.08, 0.60), 0, ((0, 0),))
+    at = start[0] * search.ny + start[1]
+    stay = search.cost_to_go(start[3])[at]
+    relaxed = search.h[at]
+    assert math.isfinite(stay) and stay > relaxed
+    with_push = search.arrangement_h(start, (0,))
+    assert with_push == pytest.approx(max(relaxed, min(stay, relaxed + search.push_floor)))
+    assert search.push_floor >= problem.config.lambda_p
+    assert search.arrangement_h(start, (problem.config.max_pushes,)) == stay

@@ -24,7 +24,7 @@ from scipy import ndimage
 from impact.costmap.push import SWEEP_STEP_CELLS
 from impact.planning.descent import inside_at_start_height, start_states
 from impact.planning.gripper import bin_of_yaw, yaw_of_bin
-from impact.planning.layers import SearchLayers, build_layers, relaxed_cost_to_go
+from impact.planning.layers import SearchLayers, build_layers, penalised_cost_to_go
 from impact.planning.types import (
     CostTerms,
     MapKind,
@@ -221,7 +221,14 @@ class _Search:
         self._depths: dict[int, tuple[list[int], ...]] = {}
         self._drags: dict[int, tuple[list[int], ...]] = {}
         self.drag_cells = problem.config.drag_m / self.grid.cell_m if opts.directional else 0.0
-        self._final_h: dict[int, list[float]] = {}
+        self._cost_to_go: dict[int, list[float]] = {}
+        self._least_enter: dict[int, np.ndarray] = {}
+        self._may_push: dict[tuple, bool] = {}
+        # The least a Push can cost (λ_p + λ_s M' at the cheapest contact of any pushable
+        # object): a plan that still pushes pays at least this on top of its travel.
+        least_m = min((float(o.values.min()) for o in layers.objects if len(o.values)), default=0)
+        self.push_floor = max(0.0, problem.config.lambda_p + problem.config.lambda_s * least_m)
+        self._goal_any = np.logical_or.reduce(list(layers.goal))
         self.transits: dict[tuple, tuple[float, float]] = {}  # source -> (C(transit), P)
         self.transit_height = problem.motion.approach_height_m
         ii, jj = np.indices(layers.shape)
@@ -281,6 +288,7 @@ class _Search:
         disp = self.arrangements[a]
         L, cfg, nx, ny = self.L, self.cfg, self.nx, self.ny
         values, near = [], []
+        least = np.full((nx, ny), math.inf)
         ring = np.ones((3, 3), dtype=bool)
         for b in range(L.bins):
             bits = np.zeros((nx, ny), dtype=np.int64)
@@ -301,10 +309,13 @@ class _Search:
                     beside = ndimage.binary_dilation(hit, structure=ring) & ~hit
                     bits |= beside.astype(np.int64) << k
             p = cfg.w_mean * np.maximum(0.0, mean) + cfg.w_contact * contact + L.proximity[b]
-            values.append(np.where(bad, math.inf, p).ravel().tolist())
+            p = np.where(bad, math.inf, p)
+            least = np.minimum(least, p)
+            values.append(p.ravel().tolist())
             near.append(bits.ravel().tolist() if self.n_obj < 63 else [-1] * (nx * ny))
         table = (tuple(values), tuple(near))
         self._placements[a] = table
+        self._least_enter[a] = least  # for `cost_to_go`
         return table
 
     def depths(self, a: int) -> tuple[list[int], ...]:
@@ -366,31 +377,51 @@ class _Search:
                 return False
         return True
 
-    def _is_final(self, pushes: tuple) -> bool:
-        return self.opts.allow_push and sum(pushes) >= self.cfg.max_pushes
+    def _can_push(self, pushes: tuple) -> bool:
+        can = self._may_push.get(pushes)
+        if can is None:
+            cfg = self.cfg
+            can = self._may_push[pushes] = (
+                self.opts.allow_push
+                and sum(pushes) < cfg.max_pushes
+                and any(n < cfg.max_pushes_per_object for n in pushes)
+            )
+        return can
 
     def _h_for(self, s, pushes) -> float:
-        """h of a new state: the arrangement's own cost-to-go once it is known and final."""
+        """h of a new state: `arrangement_h` once its arrangement's cost-to-go is known,
+        else the relaxed h (the search tightens it when it pops the state)."""
         at = s[0] * self.ny + s[1]
-        if self._is_final(pushes):
-            final = self._final_h.get(s[3])
-            if final is not None:
-                return final[at]
+        if s[3] in self._cost_to_go:
+            return self.arrangement_h(s, pushes)
         return self.h[at]
 
-    def final_cost_to_go(self, a: int) -> list[float]:
-        """Admissible cost-to-go in arrangement `a` when no push is left, flat: λ_m x the grid
-        distance to a goal through cells where the gripper fits at some yaw with every object
-        where D puts it (h relaxes the pushable objects away; here they cannot move). A
-        search past its pushes meets few arrangements, and an enclosed one costs nothing."""
-        final = self._final_h.get(a)
-        if final is None:
-            table, _ = self.placements(a)
-            shape = self.L.shape
-            invalid = [np.isinf(np.asarray(t)).reshape(shape) for t in table]
-            h = relaxed_cost_to_go(invalid, list(self.L.goal), self.cfg.lambda_m)
-            final = self._final_h[a] = h.ravel().tolist()
-        return final
+    def arrangement_h(self, s, pushes) -> float:
+        """The admissible and consistent h of state s: a plan from s either pushes nothing
+        more, and then pays at least the arrangement's own cost-to-go (`cost_to_go`: every
+        object stays where D puts it, each Move its λ_m and the least P(s) of the cell it
+        enters), or pushes again and pays at least one Push's floor on top of the relaxed h
+        (the pushable objects away). The larger of that and the relaxed h itself."""
+        at = s[0] * self.ny + s[1]
+        stay = self.cost_to_go(s[3])[at]
+        if not self._can_push(pushes):
+            return stay
+        relaxed = self.h[at]
+        return max(relaxed, min(stay, relaxed + self.push_floor))
+
+    def cost_to_go(self, a: int) -> list[float]:
+        """The least cost to a goal in arrangement `a` with no push, flat per cell: Moves
+        through cells where the gripper fits at some yaw with every object where D puts it,
+        each paying λ_m per cell and the least P(s) over the yaw bins of the cell it enters
+        (`placements`); infinite where the objects, left where they are, shut the way.
+        Computed once per arrangement the search expands, on the table it needs anyway."""
+        h = self._cost_to_go.get(a)
+        if h is None:
+            self.placements(a)
+            least = self._least_enter.pop(a)
+            h = penalised_cost_to_go(least, self._goal_any, self.cfg.lambda_m)
+            h = self._cost_to_go[a] = h.ravel().tolist()
+        return h
 
     # -- search ---------------------------------------------------------------------------
     def run(self, planner: str) -> PlanResult:
@@ -432,17 +463,16 @@ class _Search:
             gs = -neg_g
             if s in closed or gs > g[s] + 1e-12:
                 continue
-            if self._is_final(meta[s]):
-                # No push is left: the objects stay where they are, and the cost-to-go of
-                # this arrangement alone may be larger than h (or infinite). Re-queue with it.
-                h_final = self.final_cost_to_go(s[3])[s[0] * ny + s[1]]
-                if h_final == inf:
-                    closed.add(s)
-                    continue
-                if gs + h_final > f + 1e-9:
-                    tie += 1
-                    heapq.heappush(heap, (gs + h_final, neg_g, tie, s))
-                    continue
+            # The state was queued with the relaxed h when its arrangement was new; the
+            # arrangement's own h may be larger (or infinite). Re-queue with it.
+            h_s = self.arrangement_h(s, meta[s])
+            if h_s == inf:
+                closed.add(s)
+                continue
+            if gs + h_s > f + 1e-9:
+                tie += 1
+                heapq.heappush(heap, (gs + h_s, neg_g, tie, s))
+                continue
             closed.add(s)
             i, j, b, _ = s
             if goal[b][i * ny + j] and (self.landing is None or self._lands(s)):

@@ -289,6 +289,44 @@ def relaxed_cost_to_go(
     return per_cell * dist
 
 
+def penalised_cost_to_go(enter: np.ndarray, goal: np.ndarray, per_cell: float) -> np.ndarray:
+    """The least cost from each cell to a goal cell when every step pays per_cell x its
+    length plus `enter` of the cell it enters (a Move's C(a) + P(s) with P at its least over
+    the yaw bins; inf where no yaw fits), 8-connected: a lower bound on what Moves and
+    Rotates spend, consistent (each step's bound is below the step's cost). Infinite where
+    no goal can be reached at all."""
+    from scipy.sparse import coo_matrix
+    from scipy.sparse.csgraph import dijkstra
+
+    free = np.isfinite(enter)
+    goals = goal & free
+    nx, ny = free.shape
+    index = np.arange(nx * ny).reshape(nx, ny)
+    rows, cols, weights = [], [], []
+    # Dijkstra runs from the goals outwards, so an edge a -> b is the Move b -> a and pays
+    # what entering a costs.
+    for di, dj in ((0, 1), (1, 0), (1, 1), (1, -1)):
+        sa = (slice(max(0, -di), nx - max(0, di)), slice(max(0, -dj), ny - max(0, dj)))
+        sb = (slice(max(0, di), nx - max(0, -di)), slice(max(0, dj), ny - max(0, -dj)))
+        both = free[sa] & free[sb]
+        ia, ib = index[sa][both], index[sb][both]
+        step = per_cell * math.hypot(di, dj)
+        rows += [ia, ib]
+        cols += [ib, ia]
+        weights += [step + enter[sa][both], step + enter[sb][both]]
+    n = nx * ny
+    source = n  # a virtual node joined to every goal cell at cost 0
+    g_idx = index[goals]
+    rows.append(np.full(len(g_idx), source))
+    cols.append(g_idx)
+    weights.append(np.zeros(len(g_idx)))
+    graph = coo_matrix(
+        (np.concatenate(weights) + 1e-12, (np.concatenate(rows), np.concatenate(cols))),
+        shape=(n + 1, n + 1),
+    ).tocsr()
+    return dijkstra(graph, directed=True, indices=source)[:n].reshape(nx, ny)
+
+
 def _low_objects(maps: CostMaps, travel_height_m: float, hand_above_m: float) -> set[str]:
     """Objects whose top stays below the hand when the tool is at travel height: the hand
     passes over them, and only the fingers can touch or push them."""
