@@ -489,7 +489,10 @@ class _Search:
                 )
             for s2, step_cost, action, pushes in self.successors(s, meta[s]):
                 g2 = gs + step_cost
-                if g2 < g.get(s2, inf) - 1e-12:
+                # A closed state keeps the path it was expanded with: h depends on whether a
+                # push is left, which the state key does not hold, so a cheaper arrival with
+                # fewer pushes left must not rewrite the parents its successors already use.
+                if s2 not in closed and g2 < g.get(s2, inf) - 1e-12:
                     h2 = self._h_for(s2, pushes)
                     if h2 == inf:
                         continue
