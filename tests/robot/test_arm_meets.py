@@ -145,6 +145,31 @@ def test_wrist_meets_a_post_under_it_only_when_tall_enough():
     assert not wrist_meets(tops, 0.01, 0.10, 0.0).any()
 
 
+@pytest.mark.parametrize("seed", range(4))
+def test_wrist_meets_is_the_column_by_column_definition(seed):
+    """Random objects, some near the grid's edges: a tool cell meets exactly where some cell
+    of link 7's shape at that yaw lies over a column taller than the tool's height plus
+    that cell's height above it, every cell of the grid checked one by one."""
+    rng = np.random.default_rng(seed)
+    nx, ny = 30, 34
+    tops = np.full((nx, ny), -np.inf)
+    for _ in range(3):
+        i, j = rng.integers(0, nx - 3), rng.integers(0, ny - 3)
+        tops[i : i + rng.integers(1, 4), j : j + rng.integers(1, 4)] = rng.uniform(0.1, 0.4)
+    tops[rng.integers(0, nx), ny - 1] = rng.uniform(0.2, 0.4)  # a post on the last column
+    tops[nx - 1, rng.integers(0, ny)] = rng.uniform(0.2, 0.4)  # and on the last row
+    yaw, tool_z = float(rng.uniform(0, math.pi)), float(rng.uniform(0.02, 0.12))
+    dx, dy, above = wrist_cells(yaw, 0.01)
+    want = np.zeros((nx, ny), bool)
+    for ci in range(nx):
+        for cj in range(ny):
+            ti, tj = ci + dx, cj + dy
+            on = (ti >= 0) & (ti < nx) & (tj >= 0) & (tj < ny)
+            want[ci, cj] = bool((tops[ti[on], tj[on]] > tool_z + above[on]).any())
+    got = wrist_meets(tops, 0.01, tool_z, yaw)
+    assert want.any() and (got == want).all()
+
+
 @pytest.mark.parametrize("tool_z", [0.04, 0.10])
 def test_arm_meets_agrees_with_the_reference_around_the_base(tool_z):
     """A grid from behind the base out to 0.36 m: columns around the base axis meet link 1

@@ -222,14 +222,20 @@ def wrist_meets(tops_m: np.ndarray, cell_m: float, tool_z_m: float, yaw_rad: flo
     reach = tops > -np.inf
     if not reach.any():
         return meets
+    # Only shifts whose part of the link is below the tallest column can meet anything, and
+    # each reads only the box round the occupied cells (an object's calls read its own few
+    # cells, not the whole map).
     highest = tops.max()
-    for i, j, h in zip(dx, dy, above, strict=True):
-        level = tool_z_m + h
-        if level >= highest:
+    rows, cols = np.nonzero(reach)
+    i0, i1, j0, j1 = rows.min(), rows.max() + 1, cols.min(), cols.max() + 1
+    for i, j, z in zip(dx.tolist(), dy.tolist(), (tool_z_m + above).tolist(), strict=True):
+        if z >= highest:
             continue
-        # tool cell c meets where tops[c + (i, j)] > level
-        src = tops[max(0, i) : nx + min(0, i), max(0, j) : ny + min(0, j)] > level
-        meets[max(0, -i) : nx - max(0, i), max(0, -j) : ny - max(0, j)] |= src
+        # tool cell c meets where tops[c + (i, j)] > z; c and c + (i, j) on the grid
+        ta, tb = max(i0, i), min(i1, nx + i)
+        ua, ub = max(j0, j), min(j1, ny + j)
+        if ta < tb and ua < ub:
+            meets[ta - i : tb - i, ua - j : ub - j] |= tops[ta:tb, ua:ub] > z
     return meets
 
 
