@@ -391,10 +391,9 @@ class _Search:
     def _h_for(self, s, pushes) -> float:
         """h of a new state: `arrangement_h` once its arrangement's cost-to-go is known,
         else the relaxed h (the search tightens it when it pops the state)."""
-        at = s[0] * self.ny + s[1]
         if s[3] in self._cost_to_go:
             return self.arrangement_h(s, pushes)
-        return self.h[at]
+        return self.h[s[0] * self.ny + s[1]]
 
     def arrangement_h(self, s, pushes) -> float:
         """The admissible and consistent h of state s: a plan from s either pushes nothing

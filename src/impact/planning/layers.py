@@ -258,35 +258,9 @@ def relaxed_cost_to_go(
     """h: per_cell x the 8-connected grid distance to the nearest goal cell, through cells
     where the gripper fits at some yaw (fixed obstacles never move, so every real path stays
     in them). Admissible and consistent; infinite where no goal can be reached at all."""
-    from scipy.sparse import coo_matrix
-    from scipy.sparse.csgraph import dijkstra
-
     free = ~np.logical_and.reduce(invalid)
-    goals = np.logical_or.reduce(goal) & free
-    nx, ny = free.shape
-    index = np.arange(nx * ny).reshape(nx, ny)
-    rows, cols, weights = [], [], []
-    for di, dj in ((0, 1), (1, 0), (1, 1), (1, -1)):
-        sa = (slice(max(0, -di), nx - max(0, di)), slice(max(0, -dj), ny - max(0, dj)))
-        sb = (slice(max(0, di), nx - max(0, -di)), slice(max(0, dj), ny - max(0, -dj)))
-        both = free[sa] & free[sb]
-        ia, ib = index[sa][both], index[sb][both]
-        w = math.hypot(di, dj)
-        rows += [ia, ib]
-        cols += [ib, ia]
-        weights += [np.full(len(ia), w), np.full(len(ia), w)]
-    n = nx * ny
-    source = n  # a virtual node joined to every goal cell at cost 0
-    g_idx = index[goals]
-    rows.append(np.full(len(g_idx), source))
-    cols.append(g_idx)
-    weights.append(np.zeros(len(g_idx)))
-    graph = coo_matrix(
-        (np.concatenate(weights) + 1e-12, (np.concatenate(rows), np.concatenate(cols))),
-        shape=(n + 1, n + 1),
-    ).tocsr()
-    dist = dijkstra(graph, directed=True, indices=source)[:n].reshape(nx, ny)
-    return per_cell * dist
+    enter = np.where(free, 0.0, math.inf)  # only the steps are paid
+    return penalised_cost_to_go(enter, np.logical_or.reduce(goal), per_cell)
 
 
 def penalised_cost_to_go(enter: np.ndarray, goal: np.ndarray, per_cell: float) -> np.ndarray:
