@@ -1,9 +1,11 @@
 """Contact-aware A* over (p, r, D) with Move, Rotate and Push (paper Sec. IV-B-2, app. C).
 
-g(s') = g(s) + C(a) + P(s'); h = λ_m x the grid distance to where the gripper touches the
-target, around the fixed obstacles: it never overestimates, because every primitive pays at
-least λ_m per cell the tool advances (a Push pays λ_p + λ_s M'[contact] + λ_m d: the paper's
-push cost plus the tool's travel, without which a long push would be a cheap way to travel).
+g(s') = g(s) + C(a) + P(s'). h starts as λ_m x the grid distance to where the gripper
+touches the target, around the fixed obstacles: it never overestimates, because every
+primitive pays at least λ_m per cell the tool advances (a Push pays λ_p + λ_s M'[contact] +
+λ_m d: the paper's push cost plus the tool's travel, without which a long push would be a
+cheap way to travel). Once an arrangement D is expanded, h is its own cost-to-go with the
+least P(s) ahead, or a push's floor on top of the distance (`_Search.arrangement_h`).
 One class serves IMPACT and its ablations; the options say which map prices the cells,
 whether pushes exist and whether a push outcome is checked against the map (directional).
 Where the start is unusable at travel height, the search begins after a Transit
