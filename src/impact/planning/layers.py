@@ -11,8 +11,10 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass
+from functools import lru_cache
 
 import numpy as np
+from scipy import fft as sfft
 from scipy import ndimage, signal
 
 from impact.costmap.maps import CostMaps
@@ -69,10 +71,50 @@ class SearchLayers:
 
 def _corr(layer: np.ndarray, kernel: np.ndarray, outside: float = 0.0) -> np.ndarray:
     """Σ over the kernel centred at each cell (a kernel cell off the map counts `outside`)."""
-    r = kernel.shape[0] // 2
-    padded = np.pad(layer.astype(float), r, constant_values=outside)
-    out = signal.fftconvolve(padded, kernel[::-1, ::-1].astype(float), mode="valid")
-    return np.where(np.abs(out) < 1e-9, 0.0, out)
+    return _Correlator(layer.shape, (kernel,)).apply(layer, outside)[0]
+
+
+@lru_cache(maxsize=32)
+def _gripper_correlator(
+    shape: tuple[int, int], gripper: GripperFootprint, cell_m: float, bins: int
+) -> _Correlator:
+    """The hand's kernels per yaw bin, then the fingers': the same for every plan on maps of
+    one shape."""
+    hand = [gripper.kernel(yaw_of_bin(b, bins), cell_m) for b in range(bins)]
+    fingers = [gripper.kernel(yaw_of_bin(b, bins), cell_m, fingers=True) for b in range(bins)]
+    return _Correlator(shape, (*hand, *fingers))
+
+
+class _Correlator:
+    """Σ over each of a set of odd-sized kernels centred at each cell of an (nx, ny) map, in
+    the frequency domain: each kernel's spectrum is taken once per layer build and each
+    layer's once, and one inverse transform gives a layer's sums under every kernel (the
+    same sums as correlating kernel by kernel; a layer build asks for some 20 layers under
+    24 kernels)."""
+
+    def __init__(self, shape: tuple[int, int], kernels: tuple[np.ndarray, ...]) -> None:
+        self.shape = shape
+        self.r = max(k.shape[0] // 2 for k in kernels)
+        # The map padded by r, convolved in full with a (2r + 1)-sized kernel.
+        self.fshape = tuple(sfft.next_fast_len(n + 4 * self.r, real=True) for n in shape)
+        size = 2 * self.r + 1
+        flipped = np.zeros((len(kernels), size, size))
+        for i, k in enumerate(kernels):
+            o = self.r - k.shape[0] // 2  # a smaller kernel sits in the middle
+            flipped[i, o : o + k.shape[0], o : o + k.shape[1]] = k[::-1, ::-1]
+        self.spectra = sfft.rfft2(flipped, self.fshape)
+        self.spectra.setflags(write=False)
+
+    def apply(
+        self, layer: np.ndarray, outside: float = 0.0, kernels: list[int] | None = None
+    ) -> list[np.ndarray]:
+        """The sums of `layer` under each kernel (or those indexed by `kernels`), in order."""
+        r, (nx, ny) = self.r, self.shape
+        padded = np.pad(np.asarray(layer, dtype=float), r, constant_values=outside)
+        spectra = self.spectra if kernels is None else self.spectra[kernels]
+        full = sfft.irfft2(sfft.rfft2(padded, self.fshape)[None] * spectra, self.fshape)
+        out = full[:, 2 * r : 2 * r + nx, 2 * r : 2 * r + ny]
+        return list(np.where(np.abs(out) < 1e-9, 0.0, out))
 
 
 def build_layers(
@@ -152,29 +194,38 @@ def build_layers(
         past = (fingertips_m - maps.grid.origin[2]) / cell + 0.5 + 1e-6  # voxels up
         above = target & (maps.column_tops(maps.target) > past)
         reached = above if above.any() else target
-    invalid, base_mean, proximity, touch, kcount = [], [], [], [], []
-    kernels, finger_kernels = [], []
-    for b in range(bins):
-        k = gripper.kernel(yaw_of_bin(b, bins), cell)
-        kf = gripper.kernel(yaw_of_bin(b, bins), cell, fingers=True)
-        kernels.append(k)
-        finger_kernels.append(kf)
-        n_k = int(k.sum())
-        kcount.append(n_k)
-        off_map = _corr(np.zeros((nx, ny)), k, outside=1.0) > 0.5
-        blocked = (_corr((fixed & ~fixed_low) | over_max_static, k) > 0.5) | (
-            _corr(fixed_low, kf) > 0.5
+    kernels = [gripper.kernel(yaw_of_bin(b, bins), cell) for b in range(bins)]
+    finger_kernels = [gripper.kernel(yaw_of_bin(b, bins), cell, fingers=True) for b in range(bins)]
+    kcount = [int(k.sum()) for k in kernels]
+    correlator = _gripper_correlator((nx, ny), gripper, cell, bins)
+    hand = list(range(bins))
+    fingers = list(range(bins, 2 * bins))
+
+    def under(layer: np.ndarray, which: list[int], outside: float = 0.0) -> list[np.ndarray]:
+        """Per yaw bin, the sum of `layer` under the hand's (or the fingers') cells."""
+        return correlator.apply(layer, outside, which)
+
+    off_map = [c > 0.5 for c in under(np.zeros((nx, ny)), hand, outside=1.0)]
+    blocked = [
+        (c > 0.5) | (f > 0.5)
+        for c, f in zip(
+            under((fixed & ~fixed_low) | over_max_static, hand),
+            under(fixed_low, fingers),
+            strict=True,
         )
-        invalid.append(off_map | arm_blocked | wrist_blocked[b] | blocked)
-        base_mean.append(_corr(static_values, k) / n_k)
+    ]
+    invalid = [off_map[b] | arm_blocked | wrist_blocked[b] | blocked[b] for b in range(bins)]
+    base_mean = [c / n for c, n in zip(under(static_values, hand), kcount, strict=True)]
+    proximity = []
+    for k in kernels:
         if dist_fixed is not None and config.proximity_m > 0:
             nearest = ndimage.grey_erosion(dist_fixed, footprint=k, mode="nearest")
             proximity.append(config.w_proximity * np.clip(1 - nearest / config.proximity_m, 0, 1))
         else:
             proximity.append(np.zeros((nx, ny)))
-        # Reaching = touching the target with the gripper: the hand, where the target is
-        # tall enough to meet it at travel height, else the fingers (paper Sec. V-D).
-        touch.append(_corr(reached, k if target_tall else kf) > 0.5)
+    # Reaching = touching the target with the gripper: the hand, where the target is
+    # tall enough to meet it at travel height, else the fingers (paper Sec. V-D).
+    touch = [c > 0.5 for c in under(reached, hand if target_tall else fingers)]
 
     goal = tuple(touch) if goal is None else goal
     heuristic = relaxed_cost_to_go(invalid, list(goal), config.lambda_m)
@@ -186,19 +237,20 @@ def build_layers(
         vals = np.where(fp, values, 0.0)
         # The hand passes over a low object: only the fingers touch (and push) it, and they
         # may brush it by the same share of their cells as the whole gripper may.
-        touching = finger_kernels if name in low else kernels
+        touching = fingers if name in low else hand
         brush = config.max_brush_cells * (
             finger_kernels[0].sum() / kernels[0].sum() if name in low else 1.0
         )
-        mean = tuple(_corr(vals, k) / n for k, n in zip(touching, kcount, strict=True))
-        count = tuple(np.rint(_corr(fp, k)).astype(int) for k in touching)
+        mean = tuple(c / n for c, n in zip(under(vals, touching), kcount, strict=True))
+        under_fp = under(fp, touching)
+        count = tuple(np.rint(c).astype(int) for c in under_fp)
         near_count = count
         if config.move_contact == "leave" and config.contact_margin_cells > 0:
             grown = ndimage.binary_dilation(fp, iterations=config.contact_margin_cells)
-            near_count = tuple(np.rint(_corr(grown, k)).astype(int) for k in touching)
+            near_count = tuple(np.rint(c).astype(int) for c in under(grown, touching))
         if config.graze_margin_cells > 0:
             near = ndimage.binary_dilation(fp, iterations=config.graze_margin_cells)
-            graze = tuple(_corr(near, k) > 0.5 for k in touching)
+            graze = tuple(c > 0.5 for c in under(near, touching))
         else:
             graze = tuple(np.zeros((nx, ny), dtype=bool) for _ in touching)
         arm_hit = arm_over((name,))
@@ -207,8 +259,10 @@ def build_layers(
         # A placement may brush a pushable object, not stand in it: moving through an object
         # would push it in ways the search does not model; displacing it is Push's job.
         over = tuple(
-            (_corr(fp & (values > config.max_cell_cost), k) > 0.5) | (_corr(fp, k) > brush + 0.5)
-            for k in touching
+            (c > 0.5) | (n > brush + 0.5)
+            for c, n in zip(
+                under(fp & (values > config.max_cell_cost), touching), under_fp, strict=True
+            )
         )
         blocked = _blocked_shifts(fp, high_or_target)
         edge = boundary_cells(fp)

@@ -30,6 +30,7 @@ from dataclasses import dataclass
 from functools import cache, lru_cache
 
 import numpy as np
+from scipy import ndimage
 
 from impact.robot.envelope import (
     Polytope,
@@ -219,23 +220,30 @@ def wrist_meets(tops_m: np.ndarray, cell_m: float, tool_z_m: float, yaw_rad: flo
     nx, ny = tops.shape
     meets = np.zeros((nx, ny), bool)
     dx, dy, above = wrist_cells(float(yaw_rad), float(cell_m))
-    reach = tops > -np.inf
-    if not reach.any():
+    # meets[c] = max over link cells o of tops[c + o] - z[o] > 0: a grey dilation whose
+    # structuring element is -z at -o, read only in the box round the occupied columns
+    # grown by the link's extent. Link cells above the tallest column cannot meet anything.
+    z = tool_z_m + above
+    low = z < tops.max()
+    if not low.any():  # (an empty grid's max is -inf)
         return meets
-    # Only shifts whose part of the link is below the tallest column can meet anything, and
-    # each reads only the box round the occupied cells (an object's calls read its own few
-    # cells, not the whole map).
-    highest = tops.max()
-    rows, cols = np.nonzero(reach)
-    i0, i1, j0, j1 = rows.min(), rows.max() + 1, cols.min(), cols.max() + 1
-    for i, j, z in zip(dx.tolist(), dy.tolist(), (tool_z_m + above).tolist(), strict=True):
-        if z >= highest:
-            continue
-        # tool cell c meets where tops[c + (i, j)] > z; c and c + (i, j) on the grid
-        ta, tb = max(i0, i), min(i1, nx + i)
-        ua, ub = max(j0, j), min(j1, ny + j)
-        if ta < tb and ua < ub:
-            meets[ta - i : tb - i, ua - j : ub - j] |= tops[ta:tb, ua:ub] > z
+    dx, dy, z = dx[low], dy[low], z[low]
+    r = int(max(np.abs(dx).max(), np.abs(dy).max()))
+    footprint = np.zeros((2 * r + 1, 2 * r + 1), bool)
+    structure = np.full(footprint.shape, -np.inf)
+    footprint[r - dx, r - dy] = True
+    structure[r - dx, r - dy] = -z
+    rows, cols = np.nonzero(tops > z.min())
+    i0, i1 = max(0, rows.min() - r), min(nx, rows.max() + 1 + r)
+    j0, j1 = max(0, cols.min() - r), min(ny, cols.max() + 1 + r)
+    highest_less_link = ndimage.grey_dilation(
+        tops[i0:i1, j0:j1],
+        footprint=footprint,
+        structure=structure,
+        mode="constant",
+        cval=-np.inf,
+    )
+    meets[i0:i1, j0:j1] = highest_less_link > 0
     return meets
 
 
