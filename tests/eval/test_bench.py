@@ -403,8 +403,12 @@ def trial_processes(bench: int) -> list[int]:
 
 
 def described(pid: int) -> str:
+    """A process's pid, state, what it waits in and its command line (or `gone`)."""
     with contextlib.suppress(OSError):
-        return f"{pid}: " + Path(f"/proc/{pid}/cmdline").read_text().replace("\0", " ")[:120]
+        state = Path(f"/proc/{pid}/stat").read_text().rsplit(")", 1)[1].split()[0]
+        wchan = Path(f"/proc/{pid}/wchan").read_text()
+        command = Path(f"/proc/{pid}/cmdline").read_text().replace("\0", " ")[:120]
+        return f"{pid} {state} in {wchan or '-'}: {command}"
     return f"{pid}: gone"
 
 
@@ -429,7 +433,11 @@ def test_stopping_a_bench_during_a_hung_trial_leaves_no_process_behind(tmp_path:
         assert trial_processes(proc.pid), "the hung trial never started"
         if how == "ctrl-c":
             os.killpg(proc.pid, signal.SIGINT)
-            assert proc.wait(timeout=60) == 130
+            try:
+                code = proc.wait(timeout=60)
+            except subprocess.TimeoutExpired:  # say what was still running, and how
+                raise AssertionError([described(p) for p in session(proc.pid)]) from None
+            assert code == 130
         else:
             os.kill(proc.pid, signal.SIGKILL)
             proc.wait(timeout=30)
