@@ -419,13 +419,20 @@ def test_stopping_a_bench_during_a_hung_trial_leaves_no_process_behind(tmp_path:
     (SIGINT to the whole process group) or SIGKILL of the bench must still end it."""
     args = ["bench", "--scenes", "pitcher_mug", "--methods", "cf_astar", "--trials", "1"]
     args += ["--workers", "1", "--quiet", "--out", str(tmp_path / "run")]
-    proc = subprocess.Popen(
-        [sys.executable, "-c", APP, *args],
-        stdout=subprocess.DEVNULL,
-        stderr=subprocess.DEVNULL,
-        start_new_session=True,
-        env={**os.environ, FAIL_ENV: "pitcher_mug:cf_astar:0:hang"},
-    )
+    # An ignored SIGINT is inherited through exec, and Python then leaves it ignored (as a
+    # shell does for a background job): start the bench with Python's own Ctrl-C, whatever
+    # this test process has by now.
+    previous = signal.signal(signal.SIGINT, signal.default_int_handler)
+    try:
+        proc = subprocess.Popen(
+            [sys.executable, "-c", APP, *args],
+            stdout=subprocess.DEVNULL,
+            stderr=subprocess.DEVNULL,
+            start_new_session=True,
+            env={**os.environ, FAIL_ENV: "pitcher_mug:cf_astar:0:hang"},
+        )
+    finally:
+        signal.signal(signal.SIGINT, previous)
     try:
         deadline = time.monotonic() + 120
         while not trial_processes(proc.pid) and time.monotonic() < deadline:

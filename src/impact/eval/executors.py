@@ -212,13 +212,6 @@ class LocalExecutor:
             for proc in processes:
                 with suppress(Exception):
                     proc.join(timeout=5)
-            # A worker still alive would keep the pool's manager thread, and so this
-            # process's exit, waiting for it forever: SIGKILL cannot be refused.
-            for proc in processes:
-                with suppress(Exception):
-                    if proc.is_alive():
-                        proc.kill()
-                        proc.join(timeout=5)
 
     def run(self, requests: Iterable[TrialRequest]) -> Iterator[Finished]:
         queue = iter(requests)
