@@ -663,7 +663,7 @@ def test_the_goal_is_where_the_target_rises_above_the_fingertips(at_fingers):
     from impact.perception.fusion import EMPTY, TABLE, LabelledVoxels
     from impact.perception.grid import VoxelGrid
     from impact.planning.gripper import yaw_of_bin
-    from impact.planning.layers import _corr
+    from impact.planning.layers import _Correlator
 
     shape, nz = (60, 80), 40
     base, neck = disc(shape, 40, 40, 6), disc(shape, 40, 40, 1)
@@ -678,7 +678,8 @@ def test_the_goal_is_where_the_target_rises_above_the_fingertips(at_fingers):
     problem = PlanProblem(maps, ToolPose(0.1, 0.4, 0.0), config=config, motion=HAND_MADE)
     layers = build_layers(maps, maps.M_prime, (), (), problem.gripper, config, 0.10, None, False)
     for b in (0, 4):
-        over_neck = _corr(neck, problem.gripper.kernel(yaw_of_bin(b, 12), 0.01)) > 0.5
+        hand = problem.gripper.kernel(yaw_of_bin(b, 12), 0.01)
+        over_neck = _Correlator(shape, (hand,)).apply(neck)[0] > 0.5
         if at_fingers:
             assert np.array_equal(layers.goal[b], over_neck)
         else:

@@ -69,11 +69,6 @@ class SearchLayers:
     kernel_cells: tuple[int, ...]  # cells under the gripper per bin
 
 
-def _corr(layer: np.ndarray, kernel: np.ndarray, outside: float = 0.0) -> np.ndarray:
-    """Σ over the kernel centred at each cell (a kernel cell off the map counts `outside`)."""
-    return _Correlator(layer.shape, (kernel,)).apply(layer, outside)[0]
-
-
 @lru_cache(maxsize=32)
 def _gripper_correlator(
     shape: tuple[int, int], gripper: GripperFootprint, cell_m: float, bins: int
@@ -87,10 +82,11 @@ def _gripper_correlator(
 
 class _Correlator:
     """Σ over each of a set of odd-sized kernels centred at each cell of an (nx, ny) map, in
-    the frequency domain: each kernel's spectrum is taken once per layer build and each
-    layer's once, and one inverse transform gives a layer's sums under every kernel (the
-    same sums as correlating kernel by kernel; a layer build asks for some 20 layers under
-    24 kernels)."""
+    the frequency domain: each kernel's spectrum is taken once (the gripper's, once per map
+    shape: `_gripper_correlator`), each layer's once, and one inverse transform gives a
+    layer's sums under every kernel asked for (the same sums as correlating kernel by
+    kernel; a layer build asks for some 20 layers under 24 kernels). A kernel cell off the
+    map reads `outside`."""
 
     def __init__(self, shape: tuple[int, int], kernels: tuple[np.ndarray, ...]) -> None:
         self.shape = shape
