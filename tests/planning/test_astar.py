@@ -46,11 +46,6 @@ def solve(maps, start, options=IMPACT, config=None, motion=BASE_ONLY, budget=Non
     return ContactAwareAStar(options).plan(problem, np.random.default_rng(0))
 
 
-# Searches that take tens of thousands of expansions: ended by expansions, not by the 10 s
-# wall clock, so the answer does not depend on how busy the machine is.
-UNHURRIED = Budget(time_s=600)
-
-
 def cells_on_path(maps, result) -> set[tuple[int, int]]:
     """Grid cells the tool centre passes through (waypoints densely interpolated)."""
     cells = set()
@@ -137,12 +132,12 @@ def test_impact_refuses_the_push_into_the_glass_that_nodir_takes():
     maps = make_maps(G, GLASS, "target")
     start = ToolPose(0.08, 0.45, 0.0)
     assert solve(maps, start, CF).status is PlanStatus.NO_PATH  # contact is unavoidable
-    nodir = solve(maps, start, NODIR, budget=UNHURRIED)  # 83,000 expansions
+    nodir = solve(maps, start, NODIR)  # 83,000 expansions
     assert nodir.status is PlanStatus.FOUND
     assert [p.object for p in nodir.primitives if isinstance(p, Push)] == ["box"]
     assert pushed_into(maps, nodir, "glass")
     unchecked = AStarOptions("unchecked", directional=False)  # on M'
-    assert pushed_into(maps, solve(maps, start, unchecked, budget=UNHURRIED), "glass")
+    assert pushed_into(maps, solve(maps, start, unchecked), "glass")
     result = solve(maps, start)
     assert result.status is PlanStatus.NO_PATH
     assert not pushed_into(maps, result, "glass")
@@ -219,10 +214,10 @@ def test_with_no_push_left_the_arrangement_is_its_own_cost_to_go():
     assert finite and all(f >= h - 1e-9 for f, h in finite)
     for max_pushes in (1, 2):
         config = AStarConfig(max_pushes=max_pushes)
-        result = solve(maps, ToolPose(0.08, 0.40, 0.0), config=config, budget=UNHURRIED)
+        result = solve(maps, ToolPose(0.08, 0.40, 0.0), config=config)
         assert result.status is PlanStatus.FOUND
     config = AStarConfig(max_pushes=0)
-    no_push = solve(maps, ToolPose(0.08, 0.40, 0.0), config=config, budget=UNHURRIED)
+    no_push = solve(maps, ToolPose(0.08, 0.40, 0.0), config=config)
     assert no_push.status is PlanStatus.NO_PATH
 
 
@@ -548,12 +543,38 @@ def test_an_avoided_object_is_neither_pushed_nor_passed_over(wall_maps, motion):
 
 
 def test_the_budget_message_names_the_limit_that_ended_the_search(wall_maps):
-    problem = PlanProblem(wall_maps, WALL_START, motion=BASE_ONLY, budget=Budget(expansions=50))
+    budget = Budget(steps=50, arrangement_steps=0)
+    problem = PlanProblem(wall_maps, WALL_START, motion=BASE_ONLY, budget=budget)
     result = ContactAwareAStar(IMPACT).plan(problem, np.random.default_rng(0))
     assert result.status is PlanStatus.BUDGET_EXHAUSTED and result.expansions == 50
-    assert (
-        result.message == "the 50-expansion budget (per travel height) ran out after 50 expansions"
-    )
+    assert result.message == "the 50-step budget ran out after 50 expansions and 1 arrangements"
+
+
+def test_each_arrangement_built_counts_against_the_step_budget(wall_maps):
+    """The wall's box is pushable: the search builds a table per arrangement it expands,
+    each `arrangement_steps` of the budget, so the same budget ends it after fewer
+    expansions, the same number on every run."""
+
+    def run(arrangement_steps):
+        budget = Budget(steps=3000, arrangement_steps=arrangement_steps)
+        problem = PlanProblem(wall_maps, WALL_START, motion=BASE_ONLY, budget=budget)
+        return ContactAwareAStar(IMPACT).plan(problem, np.random.default_rng(0))
+
+    free, priced = run(0), run(1000)
+    assert free.status is PlanStatus.BUDGET_EXHAUSTED and free.expansions == 3000
+    assert priced.status is PlanStatus.BUDGET_EXHAUSTED
+    built = int(priced.message.split(" and ")[1].split()[0])
+    # Checked after each expansion: the last one may have built one arrangement more.
+    assert built >= 2 and 3000 <= priced.expansions + 1000 * built < 3000 + 1000
+    assert run(1000).expansions == priced.expansions
+
+
+def test_the_wall_clock_cap_is_named_when_it_ends_the_search(wall_maps):
+    budget = Budget(time_s=1e-9)
+    problem = PlanProblem(wall_maps, WALL_START, motion=BASE_ONLY, budget=budget)
+    result = ContactAwareAStar(IMPACT).plan(problem, np.random.default_rng(0))
+    assert result.status is PlanStatus.BUDGET_EXHAUSTED and result.expansions == 512
+    assert result.message.startswith("the 1e-09 s wall-clock cap was reached after 512")
 
 
 def test_a_push_may_carry_an_object_partly_but_not_mostly_off_the_map():
@@ -582,13 +603,15 @@ def test_an_odd_footprint_keeps_more_than_half_on_the_map():
     assert not blocked[5 + 1, 5] and blocked[5 + 2, 5]
 
 
-def test_the_budget_message_counts_the_expansions_of_every_travel_height(wall_maps):
-    """With the raised travel height too, each height stops at the 50-expansion budget."""
+def test_the_travel_heights_share_one_step_budget(wall_maps):
+    """With the raised travel height too, the budget is for the whole plan: the raised
+    height uses up its 50 steps, and the base height gets no fresh 50."""
     motion = MotionConfig(arm_reach=False)
-    problem = PlanProblem(wall_maps, WALL_START, motion=motion, budget=Budget(expansions=50))
+    budget = Budget(steps=50, arrangement_steps=0)
+    problem = PlanProblem(wall_maps, WALL_START, motion=motion, budget=budget)
     result = ContactAwareAStar(IMPACT).plan(problem, np.random.default_rng(0))
-    assert result.status is PlanStatus.BUDGET_EXHAUSTED and result.expansions == 100
-    assert result.message.endswith("ran out after 100 expansions over 2 travel heights")
+    assert result.status is PlanStatus.BUDGET_EXHAUSTED and result.expansions == 50
+    assert result.message == "the 50-step budget ran out after 50 expansions and 1 arrangements"
 
 
 def _near_cells(maps, footprint, result, margin: int) -> int:
@@ -758,9 +781,9 @@ def test_the_arrangement_heuristic_keeps_the_optimum_and_expands_fewer_states(
     plan's cost is the uniform-cost search's to the last digit, in fewer expansions."""
     shape = S if objects is WALL else N
     maps = make_maps(shape, objects, "target")
-    informed = solve(maps, start, options, budget=UNHURRIED)
+    informed = solve(maps, start, options)
     monkeypatch.setattr("impact.planning.astar._Search", _UniformCost)
-    uniform = solve(maps, start, options, budget=UNHURRIED)
+    uniform = solve(maps, start, options)
     assert informed.status is PlanStatus.FOUND and uniform.status is PlanStatus.FOUND
     assert informed.cost.total == pytest.approx(uniform.cost.total, abs=1e-9)
     assert informed.expansions < uniform.expansions

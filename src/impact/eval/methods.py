@@ -99,6 +99,13 @@ METHODS: dict[str, Method] = {
             _astar("astar_nodir", **_NODIR),
             "the same A* on M (no directional push safety)",
         ),
+        Method(
+            "astar_nodir_descend",
+            CostSource.PROVIDER,
+            _astar("astar_nodir_descend", **_NODIR, descend_anywhere=True),
+            "the A* without direction that may fly above everything and descend at any free "
+            "point: `impact_descend`'s ablation (not in the paper)",
+        ),
         Method("rrt", CostSource.PROVIDER, _sampling("rrt", "rrt"), "OMPL RRT over V"),
         Method("rrtstar", CostSource.PROVIDER, _sampling("rrtstar", "rrtstar"), "OMPL RRT* over V"),
         Method("cf_astar", CostSource.NONE, _astar("cf_astar", **_CF), "collision-free A* on M'"),
@@ -156,6 +163,7 @@ COLLISION_FREE_COUNTERPART: dict[str, str] = {
     "impact_replan": "cf_astar",
     "impact_descend": "cf_astar",
     "astar_nodir": "cf_astar_nodir",
+    "astar_nodir_descend": "cf_astar_nodir",
     "rrt": "cf_rrt",
     "rrtstar": "cf_rrtstar",
 }
@@ -179,6 +187,7 @@ GROUPS["all"] = (
     *GROUPS["ablation"],
     "impact_replan",
     "impact_descend",
+    "astar_nodir_descend",
     "impact_rehearse",
 )
 

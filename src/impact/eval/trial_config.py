@@ -10,7 +10,7 @@ fields it changes; everything else keeps its default:
     astar:
       lambda_s: 5.0        # λ_s, the weight of M' at a push's contact
     budget:
-      time_s: 20
+      steps: 1000000       # A* search steps (expansions, and 1,500 per arrangement)
 
 What a method *is* (its map, whether it pushes, its sampling algorithm and iterations) is
 set by the methods registry (`eval/methods.py`), never by a config file, so one method id

@@ -76,31 +76,35 @@ class ContactAwareAStar:
     def plan(self, problem: PlanProblem, rng: np.random.Generator) -> PlanResult:
         """Search at each admissible travel height, highest first, and return the first
         plan found (else the last height's answer); `rng` is unused (A* is deterministic)
-        but kept for the protocol."""
+        but kept for the protocol. The heights share one budget of search steps
+        (`Budget.steps`); a height that exhausts it ends the plan."""
         del rng
         t0 = time.perf_counter()
-        result, expansions, heights = None, 0, 0
+        result, expansions, built, heights, spent = None, 0, 0, 0, 0
         for height in travel_heights(problem):
             motion = problem.motion.model_copy(update={"travel_height_m": height})
-            result = self._plan_at(dataclasses.replace(problem, motion=motion), t0)
+            search = self._search_at(dataclasses.replace(problem, motion=motion), t0, spent)
+            result = search.run(self.name)
             expansions += result.expansions
+            built += search.built
+            spent = search.steps(result.expansions)
             heights += 1
-            if result.found:
+            if result.found or result.status is PlanStatus.BUDGET_EXHAUSTED:
                 break
-        # One budget for all heights: say which limit ended the search, over all of them.
+        # Say which limit ended the search, over all heights.
         message = result.message
         if result.status is PlanStatus.BUDGET_EXHAUSTED:
             budget = problem.budget
             limit = (
-                f"the {budget.expansions}-expansion budget (per travel height)"
-                if result.expansions >= budget.expansions
-                else f"the {budget.time_s:g} s budget"
+                f"the {budget.time_s:g} s wall-clock cap was reached"
+                if search.ran_out == "time"
+                else f"the {budget.steps}-step budget ran out"
             )
             over = f" over {heights} travel heights" if heights > 1 else ""
-            message = f"{limit} ran out after {expansions} expansions{over}"
+            message = f"{limit} after {expansions} expansions and {built} arrangements{over}"
         return dataclasses.replace(result, expansions=expansions, message=message)
 
-    def _plan_at(self, problem: PlanProblem, t0: float) -> PlanResult:
+    def _search_at(self, problem: PlanProblem, t0: float, spent: int) -> _Search:
         opts, cfg, maps = self.options, problem.config, problem.maps
         height = problem.motion.travel_height_m
         values = maps.M_prime if opts.map_kind is MapKind.M_PRIME else maps.M
@@ -123,8 +127,7 @@ class ContactAwareAStar:
         layers = build_layers(
             maps, values, pushable, fixed, problem.gripper, cfg, height, goal, reach
         )
-        search = _Search(layers, problem, opts, t0, landing)
-        return search.run(self.name)
+        return _Search(layers, problem, opts, t0, landing, spent)
 
 
 def _last_descent(maps, values, pushable, fixed, problem: PlanProblem, touch_m: float):
@@ -189,6 +192,7 @@ class _Search:
         opts: AStarOptions,
         t0: float,
         landing: list | None = None,
+        spent: int = 0,
     ):
         self.L = layers
         # With a checked last descent: per pushable object, per bin, the cells (in its own
@@ -198,6 +202,8 @@ class _Search:
         self.opts = opts
         self.cfg = problem.config
         self.t0 = t0
+        self.spent = spent  # search steps used by earlier travel heights of the same plan
+        self.ran_out = ""  # "steps" or "time" once the search is stopped by its budget
         self.grid = problem.maps.grid
         self.n_obj = len(layers.objects)
         self.push_cells = problem.config.push_max_m / self.grid.cell_m
@@ -251,6 +257,15 @@ class _Search:
             a = self._arrangement_ids[disp] = len(self.arrangements)
             self.arrangements.append(disp)
         return (i, j, b, a)
+
+    @property
+    def built(self) -> int:
+        """How many arrangements' tables this search has built."""
+        return len(self._placements)
+
+    def steps(self, expansions: int) -> int:
+        """Search steps used so far, earlier travel heights included (`Budget.steps`)."""
+        return self.spent + expansions + self.problem.budget.arrangement_steps * self.built
 
     # -- state evaluation ---------------------------------------------------------------
     def penalty(self, i: int, j: int, b: int, disp: tuple) -> float | None:
@@ -459,6 +474,9 @@ class _Search:
         expansions = 0
         closed = set()
         budget = P.budget
+        # Counted work, not time, ends a search (`Budget.steps`): the same plan on any machine.
+        steps_left = budget.steps - self.spent
+        per_arrangement, built = budget.arrangement_steps, self._placements
         while heap:
             f, neg_g, _, s = heapq.heappop(heap)
             gs = -neg_g
@@ -479,15 +497,12 @@ class _Search:
             if goal[b][i * ny + j] and (self.landing is None or self._lands(s)):
                 return self._found(planner, s, parent, expansions)
             expansions += 1
-            if expansions >= budget.expansions or (
-                expansions % 512 == 0 and time.perf_counter() - self.t0 > budget.time_s
-            ):
-                return self._result(
-                    planner,
-                    PlanStatus.BUDGET_EXHAUSTED,
-                    expansions,
-                    message="",  # `plan` says which budget ran out
-                )
+            if expansions + per_arrangement * len(built) >= steps_left:
+                self.ran_out = "steps"
+            elif expansions % 512 == 0 and time.perf_counter() - self.t0 > budget.time_s:
+                self.ran_out = "time"
+            if self.ran_out:  # `plan` says which limit it was
+                return self._result(planner, PlanStatus.BUDGET_EXHAUSTED, expansions)
             for s2, step_cost, action, pushes in self.successors(s, meta[s]):
                 g2 = gs + step_cost
                 # A closed state keeps the path it was expanded with: h depends on whether a

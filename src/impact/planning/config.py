@@ -76,12 +76,22 @@ class AStarConfig(BaseModel):
 
 
 class Budget(BaseModel):
-    """How much a planner may spend on one problem."""
+    """How much a planner may spend on one problem. Both families count their work, so that
+    a plan does not depend on how fast the machine is or how busy: the A* in search steps,
+    the sampling planners in iterations (`SamplingOptions.iterations`). The wall clock is
+    only a safety cap, set well above what the counted budgets take here."""
 
     model_config = ConfigDict(extra="forbid", frozen=True)
 
-    time_s: float = Field(default=10.0, gt=0)  # wall-clock seconds
-    expansions: int = Field(default=500_000, ge=1)  # A* node expansions
+    time_s: float = Field(default=60.0, gt=0)  # wall-clock safety cap [s]
+    # A* search steps over all travel heights of one plan: one per node expansion, and
+    # `arrangement_steps` per arrangement D of the pushable objects whose tables the search
+    # builds (about 10.5 s on the 2-core machine the defaults were measured on).
+    steps: int = Field(default=500_000, ge=1)
+    # What building one arrangement's tables (P(s) per bin, its cost-to-go) costs, in node
+    # expansions: 1,500, the least-squares ratio of the two over the tuning sets' searches
+    # (scene seeds 1 and 11; 2.1e-5 s an expansion, 0.033 s an arrangement).
+    arrangement_steps: int = Field(default=1_500, ge=0)
 
 
 class MotionConfig(BaseModel):
