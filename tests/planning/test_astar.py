@@ -547,7 +547,7 @@ def test_the_budget_message_names_the_limit_that_ended_the_search(wall_maps):
     problem = PlanProblem(wall_maps, WALL_START, motion=BASE_ONLY, budget=budget)
     result = ContactAwareAStar(IMPACT).plan(problem, np.random.default_rng(0))
     assert result.status is PlanStatus.BUDGET_EXHAUSTED and result.expansions == 50
-    assert result.message == "the 50-step budget ran out after 50 expansions and 1 arrangements"
+    assert result.message == "the 50-step budget ran out after 50 expansions and 1 arrangement"
 
 
 def test_each_arrangement_built_counts_against_the_step_budget(wall_maps):
@@ -611,7 +611,7 @@ def test_the_travel_heights_share_one_step_budget(wall_maps):
     problem = PlanProblem(wall_maps, WALL_START, motion=motion, budget=budget)
     result = ContactAwareAStar(IMPACT).plan(problem, np.random.default_rng(0))
     assert result.status is PlanStatus.BUDGET_EXHAUSTED and result.expansions == 50
-    assert result.message == "the 50-step budget ran out after 50 expansions and 1 arrangements"
+    assert result.message == "the 50-step budget ran out after 50 expansions and 1 arrangement"
 
 
 def _near_cells(maps, footprint, result, margin: int) -> int:

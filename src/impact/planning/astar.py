@@ -101,7 +101,8 @@ class ContactAwareAStar:
                 else f"the {budget.steps}-step budget ran out"
             )
             over = f" over {heights} travel heights" if heights > 1 else ""
-            message = f"{limit} after {expansions} expansions and {built} arrangements{over}"
+            each = "arrangement" if built == 1 else "arrangements"
+            message = f"{limit} after {expansions} expansions and {built} {each}{over}"
         return dataclasses.replace(result, expansions=expansions, message=message)
 
     def _search_at(self, problem: PlanProblem, t0: float, spent: int) -> _Search:
