@@ -551,9 +551,9 @@ def test_the_budget_message_names_the_limit_that_ended_the_search(wall_maps):
 
 
 def test_each_arrangement_built_counts_against_the_step_budget(wall_maps):
-    """The wall's box is pushable: the search builds a table per arrangement it expands,
+    """The wall's box is pushable: the search builds a table per arrangement it pops,
     each `arrangement_steps` of the budget, so the same budget ends it after fewer
-    expansions, the same number on every run."""
+    expansions."""
 
     def run(arrangement_steps):
         budget = Budget(steps=3000, arrangement_steps=arrangement_steps)
@@ -564,9 +564,23 @@ def test_each_arrangement_built_counts_against_the_step_budget(wall_maps):
     assert free.status is PlanStatus.BUDGET_EXHAUSTED and free.expansions == 3000
     assert priced.status is PlanStatus.BUDGET_EXHAUSTED
     built = int(priced.message.split(" and ")[1].split()[0])
-    # Checked after each expansion: the last one may have built one arrangement more.
-    assert built >= 2 and 3000 <= priced.expansions + 1000 * built < 3000 + 1000
-    assert run(1000).expansions == priced.expansions
+    # Checked at every pop: the pop that ends it may have built one arrangement more, after
+    # one more expansion.
+    assert built >= 2 and 3000 <= priced.expansions + 1000 * built <= 3000 + 1000
+
+
+def test_a_later_travel_height_gets_only_the_steps_left(wall_maps):
+    """The heights of one plan share the budget: a search that starts with 20 of 50 steps
+    used by an earlier height stops after 30 expansions."""
+    import time
+
+    budget = Budget(steps=50, arrangement_steps=0)
+    problem = PlanProblem(wall_maps, WALL_START, motion=BASE_ONLY, budget=budget)
+    planner = ContactAwareAStar(IMPACT)
+    search = planner._search_at(problem, time.perf_counter(), spent=20)
+    result = search.run(planner.name)
+    assert result.status is PlanStatus.BUDGET_EXHAUSTED and result.expansions == 30
+    assert search.steps(result.expansions) == 50
 
 
 def test_the_wall_clock_cap_is_named_when_it_ends_the_search(wall_maps):

@@ -486,6 +486,11 @@ class _Search:
             # The state was queued with the relaxed h when its arrangement was new; the
             # arrangement's own h may be larger (or infinite). Re-queue with it.
             h_s = self.arrangement_h(s, meta[s])
+            # Counted at every pop, since popping a state of a new arrangement builds its
+            # tables; the expansions include the one before this pop.
+            if expansions + per_arrangement * len(built) >= steps_left:
+                self.ran_out = "steps"  # `plan` says which limit it was
+                return self._result(planner, PlanStatus.BUDGET_EXHAUSTED, expansions)
             if h_s == inf:
                 closed.add(s)
                 continue
@@ -498,11 +503,8 @@ class _Search:
             if goal[b][i * ny + j] and (self.landing is None or self._lands(s)):
                 return self._found(planner, s, parent, expansions)
             expansions += 1
-            if expansions + per_arrangement * len(built) >= steps_left:
-                self.ran_out = "steps"
-            elif expansions % 512 == 0 and time.perf_counter() - self.t0 > budget.time_s:
+            if expansions % 512 == 0 and time.perf_counter() - self.t0 > budget.time_s:
                 self.ran_out = "time"
-            if self.ran_out:  # `plan` says which limit it was
                 return self._result(planner, PlanStatus.BUDGET_EXHAUSTED, expansions)
             for s2, step_cost, action, pushes in self.successors(s, meta[s]):
                 g2 = gs + step_cost

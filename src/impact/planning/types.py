@@ -18,7 +18,7 @@ class PlanStatus(StrEnum):
 
     FOUND = "found"
     NO_PATH = "no_path"  # the search space was exhausted: no plan exists under the rules
-    BUDGET_EXHAUSTED = "budget_exhausted"  # time or expansions ran out first
+    BUDGET_EXHAUSTED = "budget_exhausted"  # counted work ran out first, or the time cap
     INVALID_START = "invalid_start"  # the start pose itself is not allowed
 
 
