@@ -53,12 +53,14 @@ def main() -> int:
                     "status": result.status.value,
                     "time_s": result.planning_time_s,
                     "expansions": result.expansions,
+                    "arrangements": result.arrangements,
                     "cost": result.cost.total,
                 }
             )
             print(
                 f"{name:18} {method:17} {result.status.value:16} "
-                f"{result.planning_time_s:7.3f} s {result.expansions:8d}",
+                f"{result.planning_time_s:7.3f} s {result.expansions:8d} "
+                f"{result.arrangements:5d}",
                 file=sys.stderr,
             )
 

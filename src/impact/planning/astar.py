@@ -103,7 +103,9 @@ class ContactAwareAStar:
             over = f" over {heights} travel heights" if heights > 1 else ""
             each = "arrangement" if built == 1 else "arrangements"
             message = f"{limit} after {expansions} expansions and {built} {each}{over}"
-        return dataclasses.replace(result, expansions=expansions, message=message)
+        return dataclasses.replace(
+            result, expansions=expansions, arrangements=built, message=message
+        )
 
     def _search_at(self, problem: PlanProblem, t0: float, spent: int) -> _Search:
         opts, cfg, maps = self.options, problem.config, problem.maps
@@ -487,7 +489,8 @@ class _Search:
             # arrangement's own h may be larger (or infinite). Re-queue with it.
             h_s = self.arrangement_h(s, meta[s])
             # Counted at every pop, since popping a state of a new arrangement builds its
-            # tables; the expansions include the one before this pop.
+            # tables; the expansions include the one before this pop (`steps`, inline on
+            # the hot path).
             if expansions + per_arrangement * len(built) >= steps_left:
                 self.ran_out = "steps"  # `plan` says which limit it was
                 return self._result(planner, PlanStatus.BUDGET_EXHAUSTED, expansions)

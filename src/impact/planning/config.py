@@ -89,8 +89,9 @@ class Budget(BaseModel):
     # builds (about 10.5 s on the 2-core machine the defaults were measured on).
     steps: int = Field(default=500_000, ge=1)
     # What building one arrangement's tables (P(s) per bin, its cost-to-go) costs, in node
-    # expansions: 1,500, the least-squares ratio of the two over the tuning sets' searches
-    # (scene seeds 1 and 11; 2.1e-5 s an expansion, 0.033 s an arrangement).
+    # expansions, roughly: a least-squares ratio over the tuning sets' searches (scene seeds
+    # 1 and 11) gave 1,586 with the long ones run to completion and 429 with them cut at
+    # the budget (`benchmarks/astar_step_weight.py`); it only decides where they are cut.
     arrangement_steps: int = Field(default=1_500, ge=0)
 
 

@@ -167,6 +167,7 @@ class PlanResult:
     planning_time_s: float = 0.0
     message: str = ""
     travel_height_m: float = 0.0  # tool height [m] the 2D search planned at (A* family)
+    arrangements: int = 0  # A*: arrangements of the pushable objects whose tables it built
 
     @property
     def found(self) -> bool:
