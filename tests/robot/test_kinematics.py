@@ -154,6 +154,51 @@ def test_planar_ik_gives_the_joints_it_gave_before_the_move(pose, expected):
         assert q.tolist() == list(expected)  # bit for bit
 
 
+def _vector_planar_ik(position, yaw, lower, upper):
+    """`planar_ik` as it was written before its scalar form: numpy vectors in (r, z)."""
+    from impact.robot.kinematics import _FOREARM, _SHOULDER, _UPPER_ARM, _WRIST_TO_TOOL, joint7
+
+    x, y, z = (float(v) for v in position)
+    bearing = math.atan2(y, x)
+    wrist = np.array([math.hypot(x, y), z]) - _WRIST_TO_TOOL - _SHOULDER
+    l1, l2 = np.linalg.norm(_UPPER_ARM), np.linalg.norm(_FOREARM)
+    a_u = math.atan2(_UPPER_ARM[0], _UPPER_ARM[1])
+    a_f = math.atan2(_FOREARM[0], _FOREARM[1])
+    c = (wrist @ wrist - l1 * l1 - l2 * l2) / (2 * l1 * l2)
+    if abs(c) > 1.0:
+        return None
+    gamma = math.atan2(wrist[0], wrist[1])
+    for delta in (math.acos(c), -math.acos(c)):
+        a = gamma + math.atan2(l2 * math.sin(delta), l1 + l2 * math.cos(delta))
+        q2 = a - a_u
+        q4 = delta - a_u + a_f
+        q6 = q2 - q4
+        q = np.array([bearing, q2, 0.0, q4, 0.0, q6, joint7(bearing, yaw)])
+        if np.all(q >= np.asarray(lower) - 1e-9) and np.all(q <= np.asarray(upper) + 1e-9):
+            return q
+    return None
+
+
+def test_planar_ik_is_its_vector_form_bit_for_bit():
+    """The scalar closed form gives the vector form's joints, bit for bit, or None where it
+    does (the executor's targets, and so the simulated trials, stay what they were)."""
+    rng = np.random.default_rng(11)
+    lower, upper = joint_limits()
+    solved = 0
+    for pos, yaw in zip(
+        rng.uniform([-0.9, -0.9, -0.1], [0.9, 0.9, 0.9], (20000, 3)),
+        rng.uniform(-7, 7, 20000),
+        strict=True,
+    ):
+        want = _vector_planar_ik(pos, yaw, lower, upper)
+        got = planar_ik(pos, yaw)
+        assert (got is None) == (want is None)
+        if want is not None:
+            solved += 1
+            assert got.tobytes() == want.tobytes()
+    assert solved > 5000
+
+
 def test_the_simulated_panda_uses_the_moved_ik(panda):
     """`Panda.planar_ik` (with PyBullet's limits) is `planar_ik` (with the URDF's)."""
     _, _, robot = panda

@@ -231,3 +231,49 @@ def test_a_world_without_visual_meshes_moves_bit_for_bit_alike_and_cannot_render
     assert a.end is b.end and a.contact.shape == b.contact.shape
     assert np.array_equal(a.tool_path, b.tool_path) and np.array_equal(a.contact, b.contact)
     assert a.poses == b.poses
+
+
+def test_commands_equal_to_the_last_are_not_sent_and_change_nothing(monkeypatch):
+    """`Panda.command` skips targets equal to the motors' current ones (PyBullet keeps a
+    target until it is set again): the same execution, step for step, as sending every
+    target every step, on a bundled scene where the tool pushes into the clutter; and while
+    the arm catches up, steps do repeat their targets."""
+    from impact.sim import panda as panda_module
+
+    spec = load_scene("pitcher_mug")
+    sent = []
+    real = panda_module.pb.setJointMotorControl2
+
+    def counted(*args, **kwargs):
+        sent.append(args[1])
+        return real(*args, **kwargs)
+
+    monkeypatch.setattr(panda_module.pb, "setJointMotorControl2", counted)
+    runs, counts = [], []
+    for resend in (False, True):
+        with World.create(spec, seed=1, visual=False) as world:
+            if resend:  # forget the last targets before every command: all are sent
+                command = world.robot.command
+
+                def every_time(q, command=command, robot=world.robot):
+                    robot._commanded = None
+                    command(q)
+
+                world.robot.command = every_time
+            sent.clear()
+            sx, sy, _ = spec.start
+            target = world.origin_position(spec.target)
+            runs.append(
+                world.execute(
+                    [Waypoint(sx, sy, 0.04), Waypoint(float(target[0]), float(target[1]), 0.04)],
+                    stop_at=spec.target,
+                )
+            )
+            counts.append(len(sent))
+    a, b = runs
+    assert a.contact.any()
+    assert np.array_equal(a.tool_path, b.tool_path) and np.array_equal(a.contact, b.contact)
+    assert a.poses == b.poses
+    steps = len(b.tool_path)
+    assert counts[1] == 9 * steps  # 7 arm joints and 2 fingers, every step
+    assert counts[0] < 7 * steps  # some steps repeat the last targets

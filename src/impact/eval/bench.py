@@ -38,7 +38,8 @@ from impact.eval.trial_config import TrialConfig
 from impact.outputs import output_dir
 
 BENCH_FORMAT = 1  # part of every config hash: bump to invalidate all stored trials
-HASHED_VERSIONS = ("impact", "numpy", "pybullet", "ompl")  # packages a trial's numbers depend on
+# packages a trial's numbers depend on
+HASHED_VERSIONS = ("impact", "numpy", "numba", "pybullet", "ompl")
 LOCK_NAME = ".bench.lock"
 # Package files a trial never runs: editing them does not invalidate stored trials.
 NOT_TRIAL_CODE = (

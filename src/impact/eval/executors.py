@@ -78,8 +78,9 @@ def run_in_worker(
     impact's run_trial), so the trial itself runs in a child of the worker. The worker
     parses the robot's meshes and the scene's once, before its first trial of the scene,
     and every trial forked from it inherits them (`sim.world.warm_mesh_cache`, and the arm's
-    reach band, `robot.kinematics.warm_reach`); likewise what a method loads once
-    (`Method.warm`: LAPP's sentence encoder)."""
+    reach band, `robot.kinematics.warm_reach`, and the robot model's compiled loops,
+    `robot.compiled.warm`); likewise what a method loads once (`Method.warm`: LAPP's
+    sentence encoder)."""
     _warm(request.scene)
     _warm_method(request.method)
     return run_trial_limited(request, limit_s, trial_fn)
@@ -112,12 +113,14 @@ def _warm(scene: str) -> None:
         return
     _WARMED_SCENES.add(scene)
     try:
+        from impact.robot.compiled import warm as warm_compiled
         from impact.robot.kinematics import warm_reach
         from impact.scene.loader import load_scene
         from impact.sim.world import warm_mesh_cache
 
         warm_mesh_cache(load_scene(scene))
         warm_reach()  # the arm's reach at the planners' heights (`MotionConfig.arm_reach`)
+        warm_compiled()
     except Exception:  # the trial itself will fail, with the reason
         log.debug("warming the mesh cache for %s failed", scene, exc_info=True)
 

@@ -8,7 +8,17 @@ import subprocess
 from importlib import metadata
 from pathlib import Path
 
-PACKAGES = ("impact", "numpy", "scipy", "pybullet", "trimesh", "shapely", "pydantic", "ompl")
+PACKAGES = (
+    "impact",
+    "numpy",
+    "numba",
+    "scipy",
+    "pybullet",
+    "trimesh",
+    "shapely",
+    "pydantic",
+    "ompl",
+)
 
 
 def git_revision(root: Path | None = None) -> str:

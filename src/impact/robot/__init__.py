@@ -1,7 +1,7 @@
 """The Franka Panda as geometry: its URDF, forward and planar inverse kinematics, and the
 occupancy of hand and arm that the planners check objects against.
 
-The lowest-level package of the robot: numpy, scipy, trimesh and the files of pybullet_data,
+The lowest-level package of the robot: numpy, scipy, numba, trimesh and the files of pybullet_data,
 never PyBullet itself (only `impact.sim` imports PyBullet). Frames: robot base at the
 origin, x forward, y left, z up, table top z = 0; metres and radians.
 
@@ -10,5 +10,6 @@ origin, x forward, y left, z up, table top z = 0; metres and radians.
 - `envelope`: the lower surface of a convex polytope over a horizontal square;
 - `hand`: `GRIPPER`, the hand and closed fingers as boxes in the tool frame;
 - `occupancy`: `arm_field(reach, tool_z)` (links 1-6 as a height field), `arm_meets`, and
-  link 7 per yaw (`wrist_cells`, `wrist_meets`).
+  link 7 per yaw (`wrist_cells`, `wrist_meets`);
+- `compiled`: `arm_meets`'s loop over tool cells and columns, compiled with numba.
 """

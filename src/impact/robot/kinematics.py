@@ -75,6 +75,16 @@ def joint7(bearing: float, yaw: float) -> float:
     return (bearing + math.pi / 4 - yaw + math.pi) % (2 * math.pi) - math.pi
 
 
+# The planar chain's constants, as the closed form below uses them (computed once, by the
+# same numpy expressions each call used to evaluate).
+_L1 = float(np.linalg.norm(_UPPER_ARM))
+_L2 = float(np.linalg.norm(_FOREARM))
+_A_U = math.atan2(_UPPER_ARM[0], _UPPER_ARM[1])
+_A_F = math.atan2(_FOREARM[0], _FOREARM[1])
+_W_R, _W_Z = (float(v) for v in _WRIST_TO_TOOL)
+_S_R, _S_Z = (float(v) for v in _SHOULDER)
+
+
 def planar_ik(
     position: Sequence[float],
     yaw: float,
@@ -86,27 +96,32 @@ def planar_ik(
     base axis and the tool: joint 1 at the tool's bearing, joints 3 and 5 at zero, the elbow
     up, joint 6 keeping the hand pointing down and joint 7 taking the yaw. None where that
     posture cannot reach the pose within the joint limits (7,) [rad], the URDF's unless
-    given."""
+    given.
+
+    Scalar arithmetic (the executor calls it every physics step), in the order of the
+    vector form it replaced, so the joints are the same bits
+    (`tests/robot/test_kinematics.py`)."""
     if lower is None or upper is None:
         lower, upper = joint_limits()
     x, y, z = (float(v) for v in position)
     bearing = math.atan2(y, x)
-    wrist = np.array([math.hypot(x, y), z]) - _WRIST_TO_TOOL - _SHOULDER
-    l1, l2 = np.linalg.norm(_UPPER_ARM), np.linalg.norm(_FOREARM)
-    a_u = math.atan2(_UPPER_ARM[0], _UPPER_ARM[1])
-    a_f = math.atan2(_FOREARM[0], _FOREARM[1])
-    c = (wrist @ wrist - l1 * l1 - l2 * l2) / (2 * l1 * l2)
+    w_r = (math.hypot(x, y) - _W_R) - _S_R  # the wrist (joint 6) from the shoulder
+    w_z = (z - _W_Z) - _S_Z
+    c = (w_r * w_r + w_z * w_z - _L1 * _L1 - _L2 * _L2) / (2 * _L1 * _L2)
     if abs(c) > 1.0:
         return None
-    gamma = math.atan2(wrist[0], wrist[1])
+    gamma = math.atan2(w_r, w_z)
+    lo = [float(v) - 1e-9 for v in lower]
+    hi = [float(v) + 1e-9 for v in upper]
+    q7 = joint7(bearing, yaw)
     for delta in (math.acos(c), -math.acos(c)):
-        a = gamma + math.atan2(l2 * math.sin(delta), l1 + l2 * math.cos(delta))
-        q2 = a - a_u
-        q4 = delta - a_u + a_f
+        a = gamma + math.atan2(_L2 * math.sin(delta), _L1 + _L2 * math.cos(delta))
+        q2 = a - _A_U
+        q4 = delta - _A_U + _A_F
         q6 = q2 - q4
-        q = np.array([bearing, q2, 0.0, q4, 0.0, q6, joint7(bearing, yaw)])
-        if np.all(q >= np.asarray(lower) - 1e-9) and np.all(q <= np.asarray(upper) + 1e-9):
-            return q
+        q = (bearing, q2, 0.0, q4, 0.0, q6, q7)
+        if all(v >= lo[i] and v <= hi[i] for i, v in enumerate(q)):
+            return np.array(q)
     return None
 
 

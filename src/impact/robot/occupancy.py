@@ -46,7 +46,6 @@ __all__ = ["ARM_LINKS", "ArmField", "arm_field", "arm_meets", "wrist_cells", "wr
 ARM_LINKS = tuple(f"panda_link{i}" for i in range(1, 7))  # posed by the tool's position alone
 WRIST_LINK = "panda_link7"  # turns with the hand: its shape around the tool is the yaw's
 _PROFILE_STEP_M = 0.0005  # radial resolution of link 7's swept profile
-_MAX_PAIRS = 1 << 21  # tool cells x candidate cells per vectorised block in arm_meets
 
 
 @dataclass(frozen=True, eq=False)
@@ -247,17 +246,6 @@ def wrist_meets(tops_m: np.ndarray, cell_m: float, tool_z_m: float, yaw_rad: flo
     return meets
 
 
-def _padded_table(field: ArmField, keep: np.ndarray, radius: int) -> np.ndarray:
-    """The kept cells of a field in a dense table (2R + 1, 2R + 1) of heights [m], +inf
-    elsewhere, cell (d, l) at [d + R, l + R]: R = `radius` or the field's extent if larger,
-    so that every grid offset within `radius` has an entry and needs no bounds check."""
-    d, lat, under = field.d_cells[keep], field.l_cells[keep], field.under_m[keep]
-    r = max(radius, int(np.abs(d).max()), int(np.abs(lat).max()))
-    table = np.full((2 * r + 1, 2 * r + 1), np.inf)
-    table[d + r, lat + r] = under
-    return table
-
-
 def arm_meets(
     tops_m: np.ndarray,
     origin_xy: tuple[float, float] | np.ndarray,
@@ -277,66 +265,46 @@ def arm_meets(
     bearing atan2(y, x): (d, l) = round(R(-bearing) (g - tool)), in cells. Each grid cell is
     looked up in the field (rather than each field cell dropped on the grid), so that a
     turned field has no holes. Tool cells the planar posture cannot reach never meet (see
-    `ArmField.reachable`)."""
+    `ArmField.reachable`). The loop over tool cells and columns is compiled
+    (`impact.robot.compiled.arm_meets_grid`)."""
+    from impact.robot.compiled import arm_meets_grid
+
     tops = np.nan_to_num(np.asarray(tops_m, float), nan=-np.inf)
     cells = np.asarray(cells, dtype=np.int64).reshape(-1, 2)
     meets = np.zeros(len(cells), bool)
     if cells.size == 0 or tops.size == 0:
         return meets
-    highest = tops.max()
     origin = np.asarray(origin_xy, float) / cell_m  # the grid in cells, from the base
     tool_xy = origin + cells + 0.5
     reach_cells = np.floor(np.hypot(*tool_xy.T) + 0.5).astype(np.int64)
     bearing = np.arctan2(tool_xy[:, 1], tool_xy[:, 0])
     z_cells = _quantised(tool_z_m, cell_m)
-    for k in np.unique(reach_cells):
-        field = _arm_field(int(k), z_cells, float(cell_m))
-        keep = field.under_m < highest  # cells no top reaches cannot meet anything
-        if not keep.any():
-            continue
-        gi, gj = np.nonzero(tops > field.under_m[keep].min())
-        # Grid cells farther from the base than any kept field cell can be, from a tool
-        # within this reach bin, cannot meet it.
-        d, lat = field.d_cells[keep], field.l_cells[keep]
-        along = max(abs(k + 1.0 + d.max()), abs(k - 1.0 + d.min()))
-        near = np.hypot(*(origin[:, None] + np.stack([gi, gj]) + 0.5)) <= math.hypot(
-            along, np.abs(lat).max() + 1.0
-        )
-        gi, gj = gi[near], gj[near]
-        if gi.size == 0:
-            continue
-        group = np.flatnonzero(reach_cells == k)
-        tools = cells[group]
-        # Every grid offset (g - tool) is within this many cells, turned or not.
-        span_i = max(gi.max() - tools[:, 0].min(), tools[:, 0].max() - gi.min())
-        span_j = max(gj.max() - tools[:, 1].min(), tools[:, 1].max() - gj.min())
-        radius = math.ceil(math.hypot(span_i, span_j)) + 1
-        table = _padded_table(field, keep, radius)
-        step = max(1, _MAX_PAIRS // gi.size)
-        for start in range(0, group.size, step):
-            idx = group[start : start + step]
-            meets[idx] = _any_above(table, cells[idx], bearing[idx], gi, gj, tops[gi, gj])
+    reaches, group = np.unique(reach_cells, return_inverse=True)
+    fields = [_arm_field(int(k), z_cells, float(cell_m)) for k in reaches]
+    field_start = np.zeros(len(fields) + 1, np.int64)
+    field_start[1:] = np.cumsum([f.under_m.size for f in fields])
+    order = np.argsort(group, kind="stable")
+    bin_start = np.zeros(len(reaches) + 1, np.int64)
+    bin_start[1:] = np.cumsum(np.bincount(group, minlength=len(reaches)))
+    cand_i, cand_j = np.nonzero(tops > -np.inf)
+    arm_meets_grid(
+        np.ascontiguousarray(cells[:, 0]),
+        np.ascontiguousarray(cells[:, 1]),
+        np.cos(bearing),
+        np.sin(bearing),
+        order,
+        bin_start,
+        reaches.astype(np.int64),
+        field_start,
+        np.concatenate([f.d_cells for f in fields]),
+        np.concatenate([f.l_cells for f in fields]),
+        np.concatenate([f.under_m for f in fields]),
+        cand_i.astype(np.int64),
+        cand_j.astype(np.int64),
+        tops[cand_i, cand_j],
+        float(origin[0]),
+        float(origin[1]),
+        float(tops.max()),
+        meets,
+    )
     return meets
-
-
-def _any_above(table, tools, bearing, gi, gj, top) -> np.ndarray:
-    """For tool cells (M, 2) at bearings (M,) and candidate grid cells (C,) with tops (C,):
-    whether any candidate's top is above the field's height at its (d, l) (M,); `table` is
-    `_padded_table`'s, large enough for every offset here."""
-    r = (table.shape[0] - 1) // 2
-    c, s = np.cos(bearing), np.sin(bearing)
-    ti, tj = tools[:, 0].astype(float), tools[:, 1].astype(float)
-    gi, gj = gi.astype(float), gj.astype(float)
-    # d = c (gi - ti) + s (gj - tj), l = c (gj - tj) - s (gi - ti), rounded: floor(x + 1/2),
-    # shifted by R so that the values are positive and truncation is the floor. Element by
-    # element rather than a matrix product: no BLAS threads, and the same bits everywhere.
-    d = np.multiply.outer(c, gi)
-    d += np.multiply.outer(s, gj)
-    d += (r + 0.5 - c * ti - s * tj)[:, None]
-    lat = np.multiply.outer(c, gj)
-    lat -= np.multiply.outer(s, gi)
-    lat += (r + 0.5 + s * ti - c * tj)[:, None]
-    index = d.astype(np.int64)
-    index *= table.shape[1]
-    index += lat.astype(np.int64)
-    return (top[None, :] > table.reshape(-1)[index]).any(axis=1)

@@ -74,7 +74,7 @@ def run_waypoints(
             carrot_yaw = yaws[seg] + frac * (yaws[seg + 1] - yaws[seg])
         else:
             carrot, carrot_yaw = points[-1], yaws[-1]
-        tool_pos, tool_yaw = robot.tool_pose()
+        # tool_pos, tool_yaw: where the last step left the tool (read once a step)
         lag = np.linalg.norm(carrot - tool_pos)
         yaw_lag = abs(_wrap(carrot_yaw - tool_yaw))
         if seg < n_seg and lag < cfg.tracking_tolerance_m and yaw_lag < 0.15:
@@ -98,6 +98,7 @@ def run_waypoints(
         if recorder is not None:
             recorder.stepped(world, row)
         pos, yaw = robot.tool_pose()
+        tool_pos, tool_yaw = pos, yaw
         tool_rows.append((float(pos[0]), float(pos[1]), float(pos[2]), float(yaw)))
         if step % log_every == 0:
             pose_times.append(step * dt)

@@ -112,6 +112,7 @@ class Panda:
         ]
         self.ranges = [u - lo for lo, u in zip(self.lower, self.upper, strict=True)]
         self.n_dof = pb.getNumJoints(self.body, physicsClientId=client)
+        self._commanded: tuple[float, ...] | None = None  # the arm's last position targets
 
     def planar_ik(self, position, yaw: float) -> np.ndarray | None:
         """Closed-form joint angles [rad] with the arm in the vertical plane through the base
@@ -162,26 +163,35 @@ class Panda:
         self.command(q)
 
     def command(self, q: np.ndarray) -> None:
-        """Position-control the arm toward q [rad] within torque and speed limits."""
-        for j, qj, f, v in zip(ARM_JOINTS, q, ARM_FORCES_NM, ARM_MAX_SPEED_RAD_S, strict=True):
+        """Position-control the arm toward q [rad] within torque and speed limits. PyBullet
+        keeps a motor's target until it is set again, so targets equal to the last ones are
+        not sent again (the executor commands every step, often the same pose while the arm
+        catches up; the fingers' target never changes)."""
+        targets = tuple(float(v) for v in q)
+        if targets == self._commanded:
+            return
+        limits = zip(ARM_JOINTS, targets, ARM_FORCES_NM, ARM_MAX_SPEED_RAD_S, strict=True)
+        for j, qj, f, v in limits:
             pb.setJointMotorControl2(
                 self.body,
                 j,
                 pb.POSITION_CONTROL,
-                targetPosition=float(qj),
+                targetPosition=qj,
                 force=f,
                 maxVelocity=v,
                 physicsClientId=self.client,
             )
-        for j in FINGER_JOINTS:
-            pb.setJointMotorControl2(
-                self.body,
-                j,
-                pb.POSITION_CONTROL,
-                targetPosition=FINGER_OPENING_M,
-                force=20.0,
-                physicsClientId=self.client,
-            )
+        if self._commanded is None:
+            for j in FINGER_JOINTS:
+                pb.setJointMotorControl2(
+                    self.body,
+                    j,
+                    pb.POSITION_CONTROL,
+                    targetPosition=FINGER_OPENING_M,
+                    force=20.0,
+                    physicsClientId=self.client,
+                )
+        self._commanded = targets
 
     def tool_pose(self) -> tuple[np.ndarray, float]:
         """Tool-centre position [m] and yaw [rad], the heading of the tool x axis."""
