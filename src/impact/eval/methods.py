@@ -60,9 +60,11 @@ def _lapp() -> Planner:
 
 
 def _warm_lapp() -> None:
+    from impact.lapp.compiled import warm
     from impact.lapp.text import SentenceEncoder
 
     SentenceEncoder.load()
+    warm()
 
 
 _NODIR = {"map_kind": MapKind.M, "directional": False}

@@ -103,13 +103,17 @@ class Glimpse:
         """Homogeneous pixel coordinates u, v, w, each (N, M), without the world points: the
         projection is linear, so the images of every point are one matrix product of
         [cos yaw, sin yaw, cos bearing, sin bearing, x, y, z, 1] (`_terms`)."""
+        uvw = self._uvw_matrix(configs, camera, dtype)
+        m = self.points
+        return uvw[:, :m], uvw[:, m : 2 * m], uvw[:, 2 * m :]
+
+    def _uvw_matrix(self, configs: np.ndarray, camera: int, dtype) -> np.ndarray:
+        """(N, 3 M): every point's u, then every v, then every w (`_uvw`)."""
         c = np.asarray(configs, dtype=np.float64)
         bearing = np.arctan2(c[:, 1], c[:, 0])
         trig = [np.cos(c[:, 3]), np.sin(c[:, 3]), np.cos(bearing), np.sin(bearing)]
         features = np.column_stack([*trig, c[:, :3], np.ones(len(c))]).astype(dtype)
-        uvw = features @ self._terms(camera).astype(dtype)
-        m = self.points
-        return uvw[:, :m], uvw[:, m : 2 * m], uvw[:, 2 * m :]
+        return features @ self._terms(camera).astype(dtype)
 
     def _terms(self, camera: int) -> np.ndarray:
         """(8, 3 M): rows cos yaw, sin yaw, cos bearing, sin bearing, x, y, z, 1; columns u
@@ -149,17 +153,17 @@ class Glimpse:
 
     def _colours(self, thumbnail: np.ndarray, configs: np.ndarray, camera: int) -> np.ndarray:
         """(N, M, 3) float32 colours of one camera's thumbnail at the points' pixels: one
-        gather from the picture's colours with a zero row appended for points outside it."""
+        gather from the picture's colours with a zero row appended for points outside it
+        (compiled, `impact.lapp.compiled.glimpse_colours`)."""
+        from impact.lapp.compiled import glimpse_colours
+
         h, w = thumbnail.shape[:2]
-        hu, hv, depth = self._uvw(configs, camera, np.float32)
-        ahead = depth > 1e-6
-        reciprocal = np.float32(1.0) / np.where(ahead, depth, np.float32(1.0))
-        u, v = np.floor(hu * reciprocal), np.floor(hv * reciprocal)
-        inside = ahead & (u >= 0) & (u < w) & (v >= 0) & (v < h)
-        index = np.where(inside, v * w + u, h * w).astype(np.int32)
+        uvw = np.ascontiguousarray(self._uvw_matrix(configs, camera, np.float32))
         table = np.zeros((h * w + 1, 3), dtype=np.float32)
         table[: h * w] = thumbnail.reshape(h * w, 3).astype(np.float32) / np.float32(255.0) - 0.5
-        return table[index]
+        out = np.empty((len(uvw), self.points, 3), dtype=np.float32)
+        glimpse_colours(uvw, table, int(h), int(w), out)
+        return out
 
 
 def default_glimpse(cameras: int | None = None) -> Glimpse:

@@ -4,9 +4,11 @@
 the column comes up into the arm: millions of look-ups a grid, which numpy can only do as
 one large array per reach bin, with a Python round trip per bin. Here the whole grid is one
 call. The arithmetic is the numpy version's, operation for operation (the same turned
-offsets, rounded the same way, against the same padded radius), so the answers are the same
-bits (`tests/robot/test_compiled.py` checks them against that version on every bundled
-scene at every height).
+offsets, rounded the same way, against the same padded radius): checked against that
+version, which it replaced, on every bundled scene at 41 heights, 34 million tool cells with
+the same answer (docs/architecture.md, "Benchmark runs", "Throughput"); the tests check it
+against the per-cell definition (`tests/robot/test_arm_meets.py`). `wrist_meets` (link 7)
+is the same kind of loop, one comparison per link cell.
 
 Imported on first use, not with the package: numba takes a third of a second to import.
 """
@@ -131,6 +133,21 @@ def arm_meets_grid(
             out[m] = hit
 
 
+@njit(cache=True, nogil=True)
+def wrist_meets_box(tops, dx, dy, z, i0, i1, j0, j1, out):
+    """out[i, j] = whether some link cell p stands over a column taller than z[p]:
+    tops[i + dx[p], j + dy[p]] > z[p] (off the grid never), for the tool cells of the box
+    [i0, i1) x [j0, j1) (see `occupancy.wrist_meets`)."""
+    nx, ny = tops.shape
+    for i in range(i0, i1):
+        for j in range(j0, j1):
+            for p in range(dx.shape[0]):
+                ti, tj = i + dx[p], j + dy[p]
+                if 0 <= ti < nx and 0 <= tj < ny and tops[ti, tj] > z[p]:
+                    out[i, j] = True
+                    break
+
+
 def warm() -> None:
     """Load every kernel here in this process (compiling it on the first run on a machine):
     a bench worker does it once, so the trials it forks inherit them instead of paying
@@ -141,3 +158,5 @@ def warm() -> None:
         *(empty_i, empty_i, empty_f, empty_f, empty_i, one, empty_i, one, empty_i, empty_i),
         *(empty_f, empty_i, empty_i, empty_f, 0.0, 0.0, 0.0, np.zeros(0, np.bool_)),
     )
+    grid, cells = np.zeros((1, 1)), np.zeros((1, 1), np.bool_)
+    wrist_meets_box(grid, empty_i, empty_i, empty_f, 0, 0, 0, 0, cells)

@@ -30,7 +30,6 @@ from dataclasses import dataclass
 from functools import cache, lru_cache
 
 import numpy as np
-from scipy import ndimage
 
 from impact.robot.envelope import (
     Polytope,
@@ -219,30 +218,32 @@ def wrist_meets(tops_m: np.ndarray, cell_m: float, tool_z_m: float, yaw_rad: flo
     nx, ny = tops.shape
     meets = np.zeros((nx, ny), bool)
     dx, dy, above = wrist_cells(float(yaw_rad), float(cell_m))
-    # meets[c] = max over link cells o of tops[c + o] - z[o] > 0: a grey dilation whose
-    # structuring element is -z at -o, read only in the box round the occupied columns
-    # grown by the link's extent. Link cells above the tallest column cannot meet anything.
+    # meets[c] = whether tops[c + o] > z[o] for some link cell o (compiled), for the tool
+    # cells in the box round the columns taller than the lowest link cell, grown by the
+    # link's extent: no other cell can meet. Link cells above the tallest column cannot
+    # meet anything.
+    from impact.robot.compiled import wrist_meets_box
+
     z = tool_z_m + above
     low = z < tops.max()
     if not low.any():  # (an empty grid's max is -inf)
         return meets
     dx, dy, z = dx[low], dy[low], z[low]
     r = int(max(np.abs(dx).max(), np.abs(dy).max()))
-    footprint = np.zeros((2 * r + 1, 2 * r + 1), bool)
-    structure = np.full(footprint.shape, -np.inf)
-    footprint[r - dx, r - dy] = True
-    structure[r - dx, r - dy] = -z
     rows, cols = np.nonzero(tops > z.min())
     i0, i1 = max(0, rows.min() - r), min(nx, rows.max() + 1 + r)
     j0, j1 = max(0, cols.min() - r), min(ny, cols.max() + 1 + r)
-    highest_less_link = ndimage.grey_dilation(
-        tops[i0:i1, j0:j1],
-        footprint=footprint,
-        structure=structure,
-        mode="constant",
-        cval=-np.inf,
+    wrist_meets_box(
+        np.ascontiguousarray(tops),
+        np.ascontiguousarray(dx, np.int64),
+        np.ascontiguousarray(dy, np.int64),
+        np.ascontiguousarray(z, np.float64),
+        int(i0),
+        int(i1),
+        int(j0),
+        int(j1),
+        meets,
     )
-    meets[i0:i1, j0:j1] = highest_less_link > 0
     return meets
 
 
