@@ -31,6 +31,13 @@ def main() -> int:
     args = parser.parse_args()
     # A rehearsed method plans as its A* does; its rehearsal happens in the trial.
     methods = tuple(m for m in resolve_methods(args.methods) if not METHODS[m].rehearse)
+    # Load the compiled loops first, as bench workers do: numba's import and load (about a
+    # second, and a compile on a new machine) is not planning time.
+    from impact.lapp.compiled import warm as warm_glimpse
+    from impact.robot.compiled import warm
+
+    warm()
+    warm_glimpse()
     records = []
     for name in args.scenes.split(","):
         spec, maps, context = seed0_maps(name)

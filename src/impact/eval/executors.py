@@ -107,20 +107,25 @@ def _warm_method(method: str) -> None:
 
 
 def _warm(scene: str) -> None:
-    """Warm this worker's mesh cache for `scene` once; a scene that does not load is left
-    to the trial, which records why."""
+    """Warm this worker's mesh cache for `scene` once (a scene that does not load is left
+    to the trial, which records why), and, once per worker, the compiled loops."""
+    if not _WARMED_SCENES:
+        try:
+            from impact.robot.compiled import warm as warm_compiled
+
+            warm_compiled()
+        except Exception:  # the trials then load them themselves
+            log.debug("loading the compiled loops failed", exc_info=True)
     if scene in _WARMED_SCENES:
         return
     _WARMED_SCENES.add(scene)
     try:
-        from impact.robot.compiled import warm as warm_compiled
         from impact.robot.kinematics import warm_reach
         from impact.scene.loader import load_scene
         from impact.sim.world import warm_mesh_cache
 
         warm_mesh_cache(load_scene(scene))
         warm_reach()  # the arm's reach at the planners' heights (`MotionConfig.arm_reach`)
-        warm_compiled()
     except Exception:  # the trial itself will fail, with the reason
         log.debug("warming the mesh cache for %s failed", scene, exc_info=True)
 

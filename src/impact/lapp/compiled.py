@@ -10,10 +10,11 @@ the colours are the same bits (`tests/lapp/test_glimpse_colours.py`).
 from __future__ import annotations
 
 import numpy as np
-from numba import njit
+
+from impact.robot.compiled import jit
 
 
-@njit(cache=True, nogil=True)
+@jit
 def glimpse_colours(uvw, table, height, width, out):
     """out[n, m] = table[k]: k the thumbnail pixel (row-major) that point m's homogeneous
     pixel (u, v, w) = uvw[n, (m, M + m, 2 M + m)] falls in, or the last row of `table`

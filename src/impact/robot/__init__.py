@@ -11,5 +11,6 @@ origin, x forward, y left, z up, table top z = 0; metres and radians.
 - `hand`: `GRIPPER`, the hand and closed fingers as boxes in the tool frame;
 - `occupancy`: `arm_field(reach, tool_z)` (links 1-6 as a height field), `arm_meets`, and
   link 7 per yaw (`wrist_cells`, `wrist_meets`);
-- `compiled`: `arm_meets`'s loop over tool cells and columns, compiled with numba.
+- `compiled`: the loops of `arm_meets` and `wrist_meets` over tool cells and columns,
+  compiled with numba.
 """

@@ -4,11 +4,13 @@
 the column comes up into the arm: millions of look-ups a grid, which numpy can only do as
 one large array per reach bin, with a Python round trip per bin. Here the whole grid is one
 call. The arithmetic is the numpy version's, operation for operation (the same turned
-offsets, rounded the same way, against the same padded radius): checked against that
-version, which it replaced, on every bundled scene at 41 heights, 34 million tool cells with
-the same answer (docs/architecture.md, "Benchmark runs", "Throughput"); the tests check it
-against the per-cell definition (`tests/robot/test_arm_meets.py`). `wrist_meets` (link 7)
-is the same kind of loop, one comparison per link cell.
+offsets, rounded the same way, against the same padded radius; only the bound that prunes
+columns far from the base uses the C library's hypot where numpy's caller used Python's,
+and a pruned column cannot meet the arm either way): checked against that version, which it
+replaced, on every bundled scene at 41 heights, 34 million tool cells with the same answer
+(docs/architecture.md, "Benchmark runs", "Throughput"). `tests/robot/test_compiled.py`
+keeps the numpy forms as oracles; `tests/robot/test_arm_meets.py` checks the per-cell
+definition. `wrist_meets` (link 7) is the same kind of loop, one comparison per link cell.
 
 Imported on first use, not with the package: numba takes a third of a second to import.
 """
@@ -21,7 +23,16 @@ import numpy as np
 from numba import njit
 
 
-@njit(cache=True, nogil=True)
+def jit(func):
+    """numba's njit with its disk cache; where numba finds nowhere to write one (a read-only
+    install without a user cache folder) it compiles in every process instead of failing."""
+    try:
+        return njit(cache=True, nogil=True)(func)
+    except RuntimeError:  # numba: "cannot cache function ...: no locator available"
+        return njit(nogil=True)(func)
+
+
+@jit
 def arm_meets_grid(
     tool_i,
     tool_j,
@@ -133,7 +144,7 @@ def arm_meets_grid(
             out[m] = hit
 
 
-@njit(cache=True, nogil=True)
+@jit
 def wrist_meets_box(tops, dx, dy, z, i0, i1, j0, j1, out):
     """out[i, j] = whether some link cell p stands over a column taller than z[p]:
     tops[i + dx[p], j + dy[p]] > z[p] (off the grid never), for the tool cells of the box

@@ -289,8 +289,8 @@ def arm_meets(
     bin_start[1:] = np.cumsum(np.bincount(group, minlength=len(reaches)))
     cand_i, cand_j = np.nonzero(tops > -np.inf)
     arm_meets_grid(
-        np.ascontiguousarray(cells[:, 0]),
-        np.ascontiguousarray(cells[:, 1]),
+        np.array(cells[:, 0]),  # copies: writable and contiguous, as the kernel is compiled
+        np.array(cells[:, 1]),
         np.cos(bearing),
         np.sin(bearing),
         order,
