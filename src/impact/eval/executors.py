@@ -15,6 +15,7 @@ only by the trial wrapper in `impact.eval.deadline`; see there.
 
 from __future__ import annotations
 
+import functools
 import logging
 import multiprocessing as mp
 import os
@@ -106,16 +107,22 @@ def _warm_method(method: str) -> None:
         log.debug("warming method %s failed", method, exc_info=True)
 
 
+@functools.cache
+def _warm_compiled() -> None:
+    """Load the robot model's compiled loops in this worker; a failure leaves each trial
+    to load them itself."""
+    try:
+        from impact.robot.compiled import warm
+
+        warm()
+    except Exception:
+        log.debug("loading the compiled loops failed", exc_info=True)
+
+
 def _warm(scene: str) -> None:
     """Warm this worker's mesh cache for `scene` once (a scene that does not load is left
-    to the trial, which records why), and, once per worker, the compiled loops."""
-    if not _WARMED_SCENES:
-        try:
-            from impact.robot.compiled import warm as warm_compiled
-
-            warm_compiled()
-        except Exception:  # the trials then load them themselves
-            log.debug("loading the compiled loops failed", exc_info=True)
+    to the trial, which records why), and the compiled loops once per worker."""
+    _warm_compiled()
     if scene in _WARMED_SCENES:
         return
     _WARMED_SCENES.add(scene)

@@ -69,18 +69,16 @@ def arm_meets_grid(
             continue
         f0, f1 = field_start[b], field_start[b + 1]
         # The field's cells that some top reaches (the others cannot meet anything).
-        kept = 0
         lowest = np.inf
         d_lo, d_hi, d_abs, l_abs = 1 << 40, -(1 << 40), 0, 0
         for p in range(f0, f1):
             if field_under[p] < highest:
-                kept += 1
                 lowest = min(lowest, field_under[p])
                 d_lo = min(d_lo, field_d[p])
                 d_hi = max(d_hi, field_d[p])
                 d_abs = max(d_abs, abs(field_d[p]))
                 l_abs = max(l_abs, abs(field_l[p]))
-        if kept == 0:
+        if lowest == np.inf:  # no cell kept
             continue
         # Candidates above the field's lowest cell and within its reach of the base.
         k = bin_reach[b]
