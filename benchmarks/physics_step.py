@@ -12,8 +12,8 @@ bodies, the objects' convex collision parts and their vertices, contact points a
 iterations per step (Bullet's solver analytics). `--breakdown` adds Bullet's own profile of
 120 more rest steps: ms per step in all, in collision detection and in the constraint
 solver. `--parts` lists every object's collision parts and vertex counts. `--set
-field=value` overrides `SimConfig` fields (repeatable), to compare settings on the same
-scenes.
+field=value` overrides `SimConfig` fields (repeatable; `null` for None, as in
+`--set sleep_threshold=null`), to compare settings on the same scenes.
 """
 
 from __future__ import annotations
@@ -163,7 +163,7 @@ def _parse_overrides(items: list[str]) -> dict[str, str]:
         key, sep, value = item.partition("=")
         if not sep:
             raise SystemExit(f"--set wants field=value, got {item!r}")
-        out[key] = value
+        out[key] = None if value.lower() in ("null", "none") else value
     return out
 
 

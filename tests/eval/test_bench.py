@@ -19,7 +19,7 @@ from pathlib import Path
 import pytest
 
 from impact.errors import InputError
-from impact.eval.bench import BenchSpec, plan_trials, run_bench
+from impact.eval.bench import SCENE_BLOCK, BenchSpec, plan_trials, run_bench
 from impact.eval.executors import FAIL_ENV
 from impact.eval.report import TABLE_COLUMNS
 from impact.eval.result import (
@@ -31,7 +31,7 @@ from impact.eval.result import (
     time_limit_result,
 )
 from impact.eval.store import DB_NAME, ResultStore
-from impact.scene.loader import library_dir
+from impact.scene.loader import bundled_scene_names, library_dir
 
 APP = """
 import sys
@@ -263,14 +263,27 @@ def test_trials_are_planned_seed_major_with_one_config_hash_per_scene_and_method
     planned = plan_trials(spec)
     assert len(planned) == 2 * 2 * 3
     assert [t.key.seed for t in planned] == [k for k in range(3) for _ in range(4)]
+    # within a seed, method-major over a block of up to SCENE_BLOCK scenes
     assert [(t.key.scene, t.key.method) for t in planned[:4]] == [
-        (s, m) for s in SCENES for m in METHODS
+        (s, m) for m in METHODS for s in SCENES
     ]
     assert all(t.request.seed == t.key.seed for t in planned)
     assert {t.request.scene for t in planned} == set(SCENES)  # bundled: loaded by name
     hashes = {(t.key.scene, t.key.method): t.key.config_hash for t in planned}
     assert len(set(hashes.values())) == 4
     assert plan_trials(spec) == planned  # stable
+
+
+def test_within_a_seed_the_methods_of_a_block_of_scenes_follow_each_other():
+    """Each scene's first method comes SCENE_BLOCK trials before its second: the trials
+    that read the scene's shared perception start after the one that computes it."""
+    names = bundled_scene_names()[:6]
+    planned = plan_trials(BenchSpec(scenes=names, methods="impact,cf_astar", trials=2))
+    order = [(t.key.seed, t.key.method, t.key.scene) for t in planned]
+    blocks = (names[:SCENE_BLOCK], names[SCENE_BLOCK:])
+    assert SCENE_BLOCK == 4 and order == [
+        (seed, m, s) for seed in range(2) for b in blocks for m in METHODS for s in b
+    ]
 
 
 def test_the_config_hash_follows_what_decides_a_result(tmp_path: Path):

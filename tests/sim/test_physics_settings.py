@@ -19,24 +19,21 @@ NO_JITTER = SimConfig(jitter_xy_m=0.0, jitter_yaw_deg=0.0)
 SWEEP_HEIGHT_M = 0.04  # the planners' travel height of the tool centre
 
 
+def with_a_far_sponge(name: str, target: str, objects: str):
+    """A scene of `objects` (YAML list items) and a far-off sponge, the unsafe object."""
+    text = (
+        f"name: {name}\ndescription: A physics check.\ntarget: {target}\nunsafe: [sponge]\n"
+        "objects:\n"
+        + textwrap.indent(textwrap.dedent(objects), "  ")
+        + "  - {name: sponge, asset: sponge, xy: [0.70, -0.30], reference_cost: 1}\n"
+    )
+    return parse_scene(text, "test.yaml")
+
+
 def one_object(asset: str, x: float = 0.55, y: float = 0.0):
     """A scene of one object (the target) and a far-off sponge."""
-    text = f"""\
-    name: one_{asset}
-    description: One {asset} in front of the robot.
-    target: thing
-    unsafe: [sponge]
-    objects:
-      - name: thing
-        asset: {asset}
-        xy: [{x}, {y}]
-        reference_cost: -1
-      - name: sponge
-        asset: sponge
-        xy: [0.70, -0.30]
-        reference_cost: 1
-    """
-    return parse_scene(textwrap.dedent(text), "test.yaml")
+    thing = f"- {{name: thing, asset: {asset}, xy: [{x}, {y}], reference_cost: -1}}\n"
+    return with_a_far_sponge(f"one_{asset}", "thing", thing)
 
 
 def test_the_solver_iterations_reach_pybullet() -> None:
@@ -112,3 +109,53 @@ def test_reaching_for_an_object_stops_at_the_touch() -> None:
     assert rollout.end is ExecutionEnd.TOUCHED
     assert gap < 0.01
     assert x_tool < 0.55  # it stopped at the can, before its centre
+
+
+AWAKE = NO_JITTER.model_copy(update={"sleep_threshold": None})
+
+
+def row_of_three():
+    """Wooden blocks, and a tin on a pudding box just ahead of them along +x, the sweep's
+    way: the pushed blocks drive the pudding box, which carries the tin standing on it."""
+    objects = """\
+      - {name: blocks, asset: wood_blocks, xy: [0.45, 0.0], reference_cost: 1}
+      - {name: box, asset: pudding_box, xy: [0.57, 0.0], reference_cost: 1}
+      - {name: tin, asset: matcha_can, xy: [0.57, 0.0], on: box, reference_cost: -1}
+    """
+    return with_a_far_sponge("row_of_three", "tin", objects)
+
+
+def test_objects_at_rest_sleep_after_settling_and_the_awake_world_moves_them_alike() -> None:
+    """A sweep that pushes the blocks into the pudding box with the tin on it moves all
+    three as the world that never sleeps does (within 1 cm of their 21-23 cm): the box and
+    the tin, asleep until the blocks reach them, wake."""
+    ends = {}
+    for config in (NO_JITTER, AWAKE):
+        with World.create(row_of_three(), config=config) as world:
+            before = {n: world.origin_position(n) for n in world.object_names}
+            path = [Waypoint(0.35, 0.0, SWEEP_HEIGHT_M), Waypoint(0.62, 0.0, SWEEP_HEIGHT_M)]
+            world.execute(path)
+            world.step_for(0.5)
+            ends[config.sleep_threshold] = {
+                n: world.origin_position(n) - before[n] for n in world.object_names
+            }
+    asleep, awake = ends[NO_JITTER.sleep_threshold], ends[None]
+    for name in ("blocks", "box", "tin"):
+        assert awake[name][0] > 0.03, f"{name} was not pushed"  # the sweep reaches all three
+        assert np.linalg.norm(asleep[name] - awake[name]) < 0.01, name
+
+
+def test_an_object_still_moving_when_settled_is_not_put_to_sleep() -> None:
+    """Only what is at rest sleeps at once: a can sent off at 0.2 m/s as the settling ends
+    slides as far as in the world that never sleeps (about 8 mm, friction stops it)."""
+    slid = []
+    for config in (NO_JITTER, AWAKE):
+        with World.create(one_object("soup_can"), config=config) as world:
+            body = world.bodies["thing"]
+            x0 = world.origin_position("thing")[0]
+            pb.resetBaseVelocity(body, (0.2, 0.0, 0.0), physicsClientId=world.client)
+            world._sleep_at_rest()
+            world.step_for(0.2)
+            slid.append(world.origin_position("thing")[0] - x0)
+    assert slid[0] > 0.005
+    assert slid[0] == pytest.approx(slid[1], abs=1e-4)

@@ -17,6 +17,7 @@ from __future__ import annotations
 
 import dataclasses
 import hashlib
+import itertools
 import json
 import time
 from collections.abc import Callable, Sequence
@@ -247,8 +248,15 @@ def _resolve_scenes(scenes: Sequence[str]) -> list[tuple[str, str, bytes]]:
     return list(out.values())
 
 
+SCENE_BLOCK = 4  # scenes whose methods interleave within a seed (see `plan_trials`)
+
+
 def plan_trials(spec: BenchSpec) -> list[PlannedTrial]:
-    """Every trial the request names, seed-major (all scenes and methods for seed 0 first)."""
+    """Every trial the request names, seed-major (all scenes and methods for seed 0 first).
+    Within a seed, the scenes go in blocks of SCENE_BLOCK, method-major inside a block:
+    the first method of each scene observes and fuses it, and the trials that read that
+    from the perception share start after it, not beside it (with the scene's methods one
+    after another, two workers began the same scene together and both computed it)."""
     if spec.trials < 1:
         raise InputError(f"--trials must be at least 1, got {spec.trials}")
     methods = resolve_methods(spec.methods, cameras=spec.config.sim.cameras)
@@ -265,9 +273,10 @@ def plan_trials(spec: BenchSpec) -> list[PlannedTrial]:
             digest = config_hash(text, m, key_costs, cost_file, shared, spec.config)
             hashes[name, m] = (key_costs, digest)
     planned = []
-    for seed in range(spec.trials):
-        for name, load_as, _ in scenes:
-            for m in methods:
+    blocks = [scenes[k : k + SCENE_BLOCK] for k in range(0, len(scenes), SCENE_BLOCK)]
+    for seed, block in itertools.product(range(spec.trials), blocks):
+        for m in methods:
+            for name, load_as, _ in block:
                 key_costs, digest = hashes[name, m]
                 planned.append(
                     PlannedTrial(

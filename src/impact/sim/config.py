@@ -44,6 +44,14 @@ class SimConfig(BaseModel):
     # drift stays under 0.05 mm over 2 s and pushes end as at 50 (benchmarks/physics_step.py,
     # tests/sim/test_physics_settings.py); at 10 a pushed bowl stack went half as far.
     solver_iterations: int = Field(default=20, ge=1)
+    # Objects at rest once settled sleep until something wakes them: the arm's or a moving
+    # object's bounding box meeting theirs (Bullet's islands). A resting object on the table
+    # costs most of a step (with all at rest: 0.27 ms against 0.06 asleep); an object whose
+    # motion (Bullet's Σ v² + ω², m²/s² and rad²/s²) is below this sleeps at once, one
+    # still moving once it has stayed below it for Bullet's 2 s. None: nothing ever sleeps,
+    # the physics of the tables before this setting (benchmarks/configs/no_sleeping.yaml;
+    # docs/architecture.md, "The simulated world").
+    sleep_threshold: float | None = Field(default=1e-4, gt=0)
     gui: bool = False  # open PyBullet's window instead of DIRECT mode
     jitter_xy_m: float = Field(default=0.005, ge=0)  # sigma of the per-trial position jitter
     jitter_yaw_deg: float = Field(default=3.0, ge=0)  # sigma of the per-trial yaw jitter

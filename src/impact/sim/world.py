@@ -122,7 +122,28 @@ class World:
         for `settle_s`, and start the clock at 0."""
         self.robot.reset_to(tool_position, yaw)
         self.step_for(self.config.settle_s)
+        self._sleep_at_rest()
         self.time_s = 0.0
+
+    def _sleep_at_rest(self) -> None:
+        """Let every object sleep below `SimConfig.sleep_threshold`, those at rest now."""
+        threshold = self.config.sleep_threshold
+        if threshold is None:
+            return
+        for body in self.bodies.values():
+            linear, angular = pb.getBaseVelocity(body, physicsClientId=self.client)
+            motion = sum(v * v for v in (*linear, *angular))
+            pb.changeDynamics(
+                body,
+                -1,
+                activationState=pb.ACTIVATION_STATE_ENABLE_SLEEPING,
+                sleepThreshold=threshold,
+                physicsClientId=self.client,
+            )
+            if motion < threshold:
+                pb.changeDynamics(
+                    body, -1, activationState=pb.ACTIVATION_STATE_SLEEP, physicsClientId=self.client
+                )
 
     def step_for(self, seconds: float) -> None:
         """Advance the physics without new commands."""
