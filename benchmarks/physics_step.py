@@ -157,7 +157,7 @@ def _sweep(world: World) -> dict[str, object]:
     }
 
 
-def _parse_overrides(items: list[str]) -> dict[str, str]:
+def _parse_overrides(items: list[str]) -> dict[str, str | None]:
     out = {}
     for item in items:
         key, sep, value = item.partition("=")

@@ -43,9 +43,12 @@ def test_the_solver_iterations_reach_pybullet() -> None:
     assert params["numSolverIterations"] == 17
 
 
+@pytest.mark.parametrize("sleep_threshold", [SimConfig().sleep_threshold, None])
 @pytest.mark.parametrize("name", bundled_scene_names())
-def test_objects_at_rest_stay_within_a_millimetre_for_two_seconds(name: str) -> None:
-    with World.create(load_scene(name), seed=0) as world:
+def test_objects_at_rest_stay_within_a_millimetre_for_two_seconds(name, sleep_threshold) -> None:
+    """Asleep once settled, and (the check that means something) never asleep."""
+    config = SimConfig(sleep_threshold=sleep_threshold)
+    with World.create(load_scene(name), seed=0, config=config) as world:
         before = {n: world.origin_position(n) for n in world.object_names}
         world.step_for(2.0)
         for n in world.object_names:
@@ -145,9 +148,25 @@ def test_objects_at_rest_sleep_after_settling_and_the_awake_world_moves_them_ali
         assert np.linalg.norm(asleep[name] - awake[name]) < 0.01, name
 
 
+def test_settled_objects_are_asleep_and_do_not_move_a_bit() -> None:
+    """Past the first steps, a sleeping world's objects keep every bit of their poses; in the
+    world that never sleeps the solver's residual moves them by micrometres."""
+    moved = {}
+    for config in (NO_JITTER, AWAKE):
+        with World.create(load_scene("pitcher_mug"), config=config) as world:
+            world.step_for(0.1)
+            before = [world.object_pose(n) for n in world.object_names]
+            world.step_for(0.5)
+            after = [world.object_pose(n) for n in world.object_names]
+            moved[config.sleep_threshold] = [a != b for a, b in zip(after, before, strict=True)]
+    assert not any(moved[NO_JITTER.sleep_threshold])
+    assert any(moved[None])
+
+
 def test_an_object_still_moving_when_settled_is_not_put_to_sleep() -> None:
-    """Only what is at rest sleeps at once: a can sent off at 0.2 m/s as the settling ends
-    slides as far as in the world that never sleeps (about 8 mm, friction stops it)."""
+    """Only what is at rest sleeps at once: the rule `settle_at` applies, asked of a can sent
+    off at 0.2 m/s, lets it slide as far as in the world that never sleeps (about 8 mm,
+    friction stops it)."""
     slid = []
     for config in (NO_JITTER, AWAKE):
         with World.create(one_object("soup_can"), config=config) as world:

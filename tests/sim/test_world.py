@@ -56,11 +56,13 @@ objects:
 """
 
 
+@pytest.mark.parametrize("sleep_threshold", [SimConfig().sleep_threshold, None])
 @pytest.mark.parametrize("name", bundled_scene_names())
-def test_bundled_scene_is_stable(name):
-    """Left alone for 1 s, no object moves more than 2 mm and none tips over."""
+def test_bundled_scene_is_stable(name, sleep_threshold):
+    """Left alone for 1 s, no object moves more than 2 mm and none tips over (asleep once
+    settled, and never asleep)."""
     spec = load_scene(name)
-    with World.create(spec, seed=0) as world:
+    with World.create(spec, seed=0, config=SimConfig(sleep_threshold=sleep_threshold)) as world:
         before = {n: world.object_pose(n) for n in world.object_names}
         world.step_for(1.0)
         for n in world.object_names:
