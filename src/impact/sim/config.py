@@ -46,7 +46,7 @@ class SimConfig(BaseModel):
     solver_iterations: int = Field(default=20, ge=1)
     # Objects at rest once settled sleep until something wakes them: the arm's or a moving
     # object's bounding box meeting theirs (Bullet's islands). A resting object on the table
-    # costs most of a step (with all at rest: 0.27 ms against 0.06 asleep); an object whose
+    # costs most of a step (all at rest, a quarter asleep: benchmarks/physics_step.py); one whose
     # motion (Bullet's Σ v² + ω², m²/s² and rad²/s²) is below this sleeps at once, one
     # still moving once it has stayed below it for Bullet's 2 s. None: nothing ever sleeps,
     # the physics of the tables before this setting (benchmarks/configs/no_sleeping.yaml;
