@@ -34,10 +34,12 @@ def main() -> int:
     # Load the compiled loops first, as bench workers do: numba's import and load (about a
     # second, and a compile on a new machine) is not planning time.
     from impact.lapp.compiled import warm as warm_glimpse
+    from impact.planning.compiled import warm as warm_search
     from impact.robot.compiled import warm
 
     warm()
     warm_glimpse()
+    warm_search()
     records = []
     for name in args.scenes.split(","):
         spec, maps, context = seed0_maps(name)

@@ -8,6 +8,7 @@ import math
 
 import numpy as np
 import pytest
+from astar_oracle import PythonLoopSearch
 from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
 from synthetic import disc, make_maps, rect
@@ -279,7 +280,7 @@ def test_same_problem_same_plan(wall_maps):
     assert a.primitives == b.primitives and a.waypoints == b.waypoints
 
 
-def dijkstra_cost(search: _Search, start, g0: float = 0.0) -> float:
+def dijkstra_cost(search: PythonLoopSearch, start, g0: float = 0.0) -> float:
     """Optimal cost to any goal state, by plain Dijkstra over the same successor graph."""
     dist = {start: g0}
     heap = [(g0, 0, start)]
@@ -319,7 +320,7 @@ def test_astar_cost_equals_dijkstra_without_pushes(blocks, bins):
     result = ContactAwareAStar(CF).plan(problem, np.random.default_rng(0))
     others = tuple(n for n in maps.names if n != "target")
     layers = build_layers(maps, maps.M_prime, (), others, problem.gripper, config, arm_reach=False)
-    search = _Search(layers, problem, CF, 0.0)
+    search = PythonLoopSearch(layers, problem, CF, 0.0)
     sources, _ = start_states(search, *maps.grid.cell_of_xy(0.05, 0.22), 0)
     best = min((dijkstra_cost(search, s, g0) for s, g0 in sources), default=math.inf)
     if math.isinf(best):
@@ -769,8 +770,9 @@ def test_the_penalised_cost_to_go_pays_each_step_and_the_cell_it_enters():
     assert penalised_cost_to_go(enter, goal, 1.0)[0, 0] == pytest.approx(2 * math.sqrt(2))
 
 
-class _UniformCost(_Search):
-    """The same search with h = 0: Dijkstra over the same successors, the optimum to check."""
+class _UniformCost(PythonLoopSearch):
+    """The same search with h = 0: Dijkstra over the same successors, the optimum to check
+    (the Python loop, which calls the h below; the compiled one computes h itself)."""
 
     def __init__(self, *args, **kwargs):
         super().__init__(*args, **kwargs)

@@ -79,9 +79,9 @@ def run_in_worker(
     impact's run_trial), so the trial itself runs in a child of the worker. The worker
     parses the robot's meshes and the scene's once, before its first trial of the scene,
     and every trial forked from it inherits them (`sim.world.warm_mesh_cache`, and the arm's
-    reach band, `robot.kinematics.warm_reach`, and the robot model's compiled loops,
-    `robot.compiled.warm`); likewise what a method loads once (`Method.warm`: LAPP's
-    sentence encoder)."""
+    reach band, `robot.kinematics.warm_reach`, and the compiled loops of the robot model
+    and the A*, `robot.compiled.warm` and `planning.compiled.warm`); likewise what a method
+    loads once (`Method.warm`: LAPP's sentence encoder)."""
     _warm(request.scene)
     _warm_method(request.method)
     return run_trial_limited(request, limit_s, trial_fn)
@@ -109,12 +109,14 @@ def _warm_method(method: str) -> None:
 
 @functools.cache
 def _warm_compiled() -> None:
-    """Load the robot model's compiled loops in this worker; a failure leaves each trial
-    to load them itself."""
+    """Load the robot model's and the A*'s compiled loops in this worker; a failure leaves
+    each trial to load them itself."""
     try:
+        from impact.planning.compiled import warm as warm_search
         from impact.robot.compiled import warm
 
         warm()
+        warm_search()
     except Exception:
         log.debug("loading the compiled loops failed", exc_info=True)
 

@@ -9,13 +9,14 @@ least P(s) ahead, or a push's floor on top of the distance (`_Search.arrangement
 One class serves IMPACT and its ablations; the options say which map prices the cells,
 whether pushes exist and whether a push outcome is checked against the map (directional).
 Where the start is unusable at travel height, the search begins after a Transit
-(`planning.descent`); pushes may stop short of D (`AStarConfig.push_fractions`).
+(`planning.descent`); pushes may stop short of D (`AStarConfig.push_fractions`). The loop
+itself (pops, h, Moves, Rotates) is compiled (`planning.compiled`, driven by `_Loop`); an
+arrangement's tables and the Pushes are computed here.
 """
 
 from __future__ import annotations
 
 import dataclasses
-import heapq
 import math
 import time
 from dataclasses import dataclass
@@ -229,10 +230,10 @@ class _Search:
         self._contacts: dict = {}
         self._sweeps: dict = {}
         self._placements: dict = {}
-        self._depths: dict[int, tuple[list[int], ...]] = {}
-        self._drags: dict[int, tuple[list[int], ...]] = {}
+        self._depths: dict[int, np.ndarray] = {}
+        self._drags: dict[int, np.ndarray] = {}
         self.drag_cells = problem.config.drag_m / self.grid.cell_m if opts.directional else 0.0
-        self._cost_to_go: dict[int, list[float]] = {}
+        self._cost_to_go: dict[int, np.ndarray] = {}
         self._least_enter: dict[int, np.ndarray] = {}
         self._may_push: dict[tuple, bool] = {}
         # The least a Push can cost (λ_p + λ_s M' at the cheapest contact of any pushable
@@ -295,9 +296,9 @@ class _Search:
         cfg = self.cfg
         return cfg.w_mean * max(0.0, mean) + cfg.w_contact * contact + self.prox[b][at]
 
-    def placements(self, a: int) -> tuple[tuple[list[float], ...], tuple[list[int], ...]]:
+    def placements(self, a: int) -> tuple[np.ndarray, np.ndarray]:
         """For one arrangement D of the pushable objects (by id): P(s) at every cell and yaw
-        bin, flat per bin, inf where invalid (the same values as `penalty`), and a bit mask
+        bin, (bins, nx x ny), inf where invalid (the same values as `penalty`), and a bit mask
         per cell of the objects a Push could start on from there (the gripper is next to the
         object, not in it). Computed once per D with numpy: a search expands thousands of
         states per D and meets few distinct D. The map's outer ring is marked invalid, so a
@@ -307,7 +308,8 @@ class _Search:
             return table
         disp = self.arrangements[a]
         L, cfg, nx, ny = self.L, self.cfg, self.nx, self.ny
-        values, near = [], []
+        values = np.empty((L.bins, nx * ny))
+        near = np.full((L.bins, nx * ny), -1, dtype=np.int64)  # past 63 objects: every cell
         least = np.full((nx, ny), math.inf)
         ring = np.ones((3, 3), dtype=bool)
         for b in range(L.bins):
@@ -331,15 +333,16 @@ class _Search:
             p = cfg.w_mean * np.maximum(0.0, mean) + cfg.w_contact * contact + L.proximity[b]
             p = np.where(bad, math.inf, p)
             least = np.minimum(least, p)
-            values.append(p.ravel().tolist())
-            near.append(bits.ravel().tolist() if self.n_obj < 63 else [-1] * (nx * ny))
-        table = (tuple(values), tuple(near))
+            values[b] = p.ravel()
+            if self.n_obj < 63:
+                near[b] = bits.ravel()
+        table = (values, near)
         self._placements[a] = table
         self._least_enter[a] = least  # for `cost_to_go`
         return table
 
-    def depths(self, a: int) -> tuple[list[int], ...]:
-        """For one arrangement D (by id): per yaw bin, flat per cell, how many cells of the
+    def depths(self, a: int) -> np.ndarray:
+        """For one arrangement D (by id): (bins, nx x ny), how many cells of the
         pushable objects (grown by the contact margin for `move_contact` "leave") lie under
         the gripper there."""
         table = self._depths.get(a)
@@ -347,18 +350,16 @@ class _Search:
             return table
         disp = self.arrangements[a]
         L, nx, ny = self.L, self.nx, self.ny
-        out = []
+        out = np.zeros((L.bins, nx, ny), dtype=np.int64)
         for b in range(L.bins):
-            depth = np.zeros((nx, ny), dtype=np.int64)
             for o, (dx, dy) in zip(L.objects, disp, strict=True):
                 dst, src = _shifted((nx, ny), dx, dy)
-                depth[dst] += o.near_count[b][src]
-            out.append(depth.ravel().tolist())
-        table = self._depths[a] = tuple(out)
+                out[b][dst] += o.near_count[b][src]
+        table = self._depths[a] = out.reshape(L.bins, nx * ny)
         return table
 
-    def drags(self, a: int) -> tuple[list[int], ...]:
-        """For one arrangement D (by id): per yaw bin, flat per cell, a bit mask over
+    def drags(self, a: int) -> np.ndarray:
+        """For one arrangement D (by id): (bins, nx x ny), a bit mask over
         NEIGHBOURS of the Moves refused into that placement: the gripper touches or grazes
         a pushable object that, carried `drag_m` along the move, would touch a forbidden
         cell or leave less than half of itself on the map (a Push's sweep check). Whether
@@ -376,15 +377,13 @@ class _Search:
                 if to != (dx, dy) and self._sweep_blocked(o, (dx, dy), to):
                     mask |= 1 << n
             masks.append(mask)
-        out = []
+        out = np.zeros((L.bins, nx, ny), dtype=np.int64)
         for b in range(L.bins):
-            bits = np.zeros((nx, ny), dtype=np.int64)
             for o, (dx, dy), mask in zip(L.objects, disp, masks, strict=True):
                 if mask:
                     dst, src = _shifted((nx, ny), dx, dy)
-                    bits[dst] |= np.where(o.hit[b][src] | o.graze[b][src], mask, 0)
-            out.append(bits.ravel().tolist())
-        table = self._drags[a] = tuple(out)
+                    out[b][dst] |= np.where(o.hit[b][src] | o.graze[b][src], mask, 0)
+        table = self._drags[a] = out.reshape(L.bins, nx * ny)
         return table
 
     def _lands(self, s) -> bool:
@@ -428,7 +427,7 @@ class _Search:
         relaxed = self.h[at]
         return max(relaxed, min(stay, relaxed + self.push_floor))
 
-    def cost_to_go(self, a: int) -> list[float]:
+    def cost_to_go(self, a: int) -> np.ndarray:
         """The least cost to a goal in arrangement `a` with no push, flat per cell: Moves
         through cells where the gripper fits at some yaw with every object where D puts it,
         each paying λ_m per cell and the least P(s) over the yaw bins of the cell it enters
@@ -439,7 +438,7 @@ class _Search:
             self.placements(a)
             least = self._least_enter.pop(a)
             h = penalised_cost_to_go(least, self._goal_any, self.cfg.lambda_m)
-            h = self._cost_to_go[a] = h.ravel().tolist()
+            h = self._cost_to_go[a] = np.ascontiguousarray(h.ravel())
         return h
 
     # -- search ---------------------------------------------------------------------------
@@ -460,118 +459,11 @@ class _Search:
         if not any(math.isfinite(self.h[s[0] * self.ny + s[1]]) for s, _ in sources):
             message = "fixed obstacles enclose the target at every yaw"
             return self._result(planner, PlanStatus.NO_PATH, 0, message=message)
-        g: dict = {}
-        parent: dict = {}
-        meta: dict = {}
-        heap = []
-        tie = 0
-        for s0, g0 in sources:
-            g[s0], parent[s0], meta[s0] = g0, None, pushes0
-            tie += 1
-            heap.append((g0 + self.h[s0[0] * self.ny + s0[1]], -g0, tie, s0))
-        heapq.heapify(heap)
-        goal, ny = self.goal, self.ny
-        inf = math.inf
-        # Ties in f go to the deeper node (larger g): same optimum, far fewer expansions
-        # on the plateaus a grid with many equal-cost paths has.
-        expansions = 0
-        closed = set()
-        budget = P.budget
-        # Counted work, not time, ends a search (`Budget.steps`): the same plan on any machine.
-        steps_left = budget.steps - self.spent
-        per_arrangement, built = budget.arrangement_steps, self._placements
-        while heap:
-            f, neg_g, _, s = heapq.heappop(heap)
-            gs = -neg_g
-            if s in closed or gs > g[s] + 1e-12:
-                continue
-            # The state was queued with the relaxed h when its arrangement was new; the
-            # arrangement's own h may be larger (or infinite). Re-queue with it.
-            h_s = self.arrangement_h(s, meta[s])
-            # Counted at every pop, since popping a state of a new arrangement builds its
-            # tables; the expansions include the one before this pop (`steps`, inline on
-            # the hot path).
-            if expansions + per_arrangement * len(built) >= steps_left:
-                self.ran_out = "steps"  # `plan` says which limit it was
-                return self._result(planner, PlanStatus.BUDGET_EXHAUSTED, expansions)
-            if h_s == inf:
-                closed.add(s)
-                continue
-            if gs + h_s > f + 1e-9:
-                tie += 1
-                heapq.heappush(heap, (gs + h_s, neg_g, tie, s))
-                continue
-            closed.add(s)
-            i, j, b, _ = s
-            if goal[b][i * ny + j] and (self.landing is None or self._lands(s)):
-                return self._found(planner, s, parent, expansions)
-            expansions += 1
-            if expansions % 512 == 0 and time.perf_counter() - self.t0 > budget.time_s:
-                self.ran_out = "time"
-                return self._result(planner, PlanStatus.BUDGET_EXHAUSTED, expansions)
-            for s2, step_cost, action, pushes in self.successors(s, meta[s]):
-                g2 = gs + step_cost
-                # A closed state keeps the path it was expanded with: h depends on whether a
-                # push is left, which the state key does not hold, so a cheaper arrival with
-                # fewer pushes left must not rewrite the parents its successors already use.
-                if s2 not in closed and g2 < g.get(s2, inf) - 1e-12:
-                    h2 = self._h_for(s2, pushes)
-                    if h2 == inf:
-                        continue
-                    g[s2] = g2
-                    parent[s2] = (s, action, step_cost)
-                    meta[s2] = pushes
-                    tie += 1
-                    heapq.heappush(heap, (g2 + h2, -g2, tie, s2))
-        return self._result(
-            planner,
-            PlanStatus.NO_PATH,
-            expansions,
-            message="every reachable placement was searched",
-        )
+        return self._loop(planner, sources, pushes0)
 
-    def successors(self, s, pushes):
-        i, j, b, a = s
-        cfg = self.cfg
-        table, near = self.placements(a)
-        here = table[b]
-        at = i * self.ny + j
-        inf = math.inf
-        # move_contact: "no_deeper" and "leave" limit how Moves and Rotates touch objects.
-        rule = cfg.move_contact if self.n_obj else "brush"
-        depth = self.depths(a) if rule != "brush" else None
-        d0 = depth[b][at] if depth is not None else 0
-        leave = rule == "leave" and d0 > 0  # touching: only moves that take the gripper off
-        drag = self.drags(a)[b] if self.drag_cells > 0 else None
-        for n, (off, di, dj, c) in enumerate(self._offsets):
-            p = here[at + off]
-            if p == inf:
-                continue
-            if drag is not None and drag[at + off] >> n & 1:
-                continue  # the object it touches, dragged along, would meet what it must not
-            if depth is not None:
-                d = depth[b][at + off]
-                if d > d0 or (leave and d == d0):
-                    continue
-            yield (i + di, j + dj, b, a), c + p, ("move", c, p), pushes
-        bins = cfg.yaw_bins
-        if bins > 1:
-            for sign in (1, -1):
-                d_turn = d0
-                for k in range(1, min(cfg.max_rotate_bins, bins // 2) + 1):
-                    b2 = (b + sign * k) % bins
-                    p = table[b2][at]
-                    if p == inf:
-                        break  # the turn sweeps through this yaw: larger turns are blocked too
-                    if depth is not None:
-                        d = depth[b2][at]
-                        if d > d_turn or (leave and d == d_turn):
-                            break  # the turn swings the gripper into (or along) an object
-                        d_turn = d
-                    yield (i, j, b2, a), cfg.lambda_r + p, ("rotate", cfg.lambda_r, p), pushes
-        beside = near[b][at]
-        if beside and self.opts.allow_push and sum(pushes) < cfg.max_pushes:
-            yield from self.pushes(s, pushes, beside)
+    def _loop(self, planner: str, sources, pushes0: tuple) -> PlanResult:
+        """The search from `sources` ((state, g) pairs), compiled (`_Loop`)."""
+        return _Loop(self, planner).run(sources, pushes0)
 
     def pushes(self, s, pushes, beside: int):
         i, j, b, a = s
@@ -693,14 +585,9 @@ class _Search:
             message=message,
         )
 
-    def _found(self, planner, goal, parent, expansions) -> PlanResult:
-        chain = []
-        s = goal
-        while parent[s] is not None:
-            prev, action, _ = parent[s]
-            chain.append((prev, action, s))
-            s = prev
-        chain.reverse()
+    def _found(self, planner, goal, chain, expansions) -> PlanResult:
+        """The plan to state `goal`: `chain` holds (state before, action, state after) from
+        the first source on."""
         grid, bins = self.grid, self.cfg.yaw_bins
 
         def xy(i, j):
@@ -793,3 +680,214 @@ def _collinear(m: Move, a: tuple[float, float], b: tuple[float, float]) -> bool:
         and abs(d1[0] * d2[1] - d1[1] * d2[0]) < 1e-12
         and float(np.dot(d1, d2)) > 0
     )
+
+
+class _Loop:
+    """`_Search.run`'s loop, compiled (`planning.compiled`): this side answers the events
+    the loop returns (an arrangement's tables, a state's Pushes, a last descent's check,
+    the wall-clock cap, room for the queue) and turns the found chain back into actions."""
+
+    CAPACITY = 1 << 12  # queue entries and nodes to start with; doubled when full
+
+    def __init__(self, search: _Search, planner: str):
+        from impact.planning import compiled as C  # noqa: N812 (the loop's constants)
+
+        self.C, self.S, self.planner = C, search, planner
+        S, cfg, L = search, search.cfg, search.L
+        if cfg.yaw_bins != L.bins:
+            raise ValueError(f"{L.bins} yaw bins in the layers, {cfg.yaw_bins} configured")
+        self.n, self.bins, self.ny = S.nx * S.ny, L.bins, S.ny
+        rule = cfg.move_contact if S.n_obj else "brush"
+        self.use_depth, self.use_drag = rule != "brush", S.drag_cells > 0
+        turns = min(cfg.max_rotate_bins, L.bins // 2) if L.bins > 1 else 0
+        ip = np.zeros(11, np.int64)
+        ip[C.NY], ip[C.N], ip[C.BINS], ip[C.MAX_ROT] = S.ny, self.n, L.bins, turns
+        ip[C.RULE] = {"brush": C.BRUSH, "no_deeper": C.NO_DEEPER, "leave": C.LEAVE}[rule]
+        ip[C.USE_DRAG], ip[C.USE_DEPTH] = self.use_drag, self.use_depth
+        ip[C.LANDING] = S.landing is not None
+        ip[C.STEPS_LEFT] = S.problem.budget.steps - S.spent
+        ip[C.PER_ARR] = S.problem.budget.arrangement_steps
+        ip[C.MARGIN] = len(NEIGHBOURS) + 2 * turns + 1  # the successors of one pop, a re-queue
+        self.ip, self.fp = ip, np.array([cfg.lambda_r, S.push_floor])
+        self.moves = (
+            np.array([off for off, _, _, _ in S._offsets], np.int64),
+            np.array([c for _, _, _, c in S._offsets], np.float64),
+        )
+        self.h_rel = np.ascontiguousarray(L.heuristic.ravel(), dtype=np.float64)
+        self.goal = np.ascontiguousarray(np.stack(L.goal).reshape(L.bins, self.n))
+        cap = self.CAPACITY
+        self.heap = (np.empty(cap), np.empty(cap), np.empty(cap, np.int64), np.empty(cap, np.int64))
+        f8, i8 = np.float64, np.int64
+        self.nodes = tuple(
+            np.zeros(cap, t) for t in (i8, f8, np.bool_, i8, i8, i8, f8, f8, i8)
+        )  # state, g, closed, pushes id, parent, kind, C(a), P(s), push action id
+        self.keys, self.vals = np.full(2 * cap, -1, np.int64), np.zeros(2 * cap, np.int64)
+        self.ctr, self.fl = np.zeros(8, np.int64), np.zeros(3)
+        self.slot_of = np.full(64, -1, np.int64)
+        self.pid_of: dict[tuple, int] = {}
+        self.pushes_of: list[tuple] = []
+        self.can_push, self.try_push = np.zeros(16, np.bool_), np.zeros(16, np.bool_)
+        # Per table slot: P(s), the push mask, the depth and drag masks (one cell when the
+        # rules do not use them), the cost-to-go.
+        bins, n, slots = L.bins, self.n, 4
+        d_bins, d_n = (bins, n) if self.use_depth else (1, 1)
+        r_bins, r_n = (bins, n) if self.use_drag else (1, 1)
+        self.tables = [
+            np.empty((slots, bins, n)),
+            np.empty((slots, bins, n), np.int64),
+            np.zeros((slots, d_bins, d_n), np.int32),
+            np.zeros((slots, r_bins, r_n), np.uint8),
+            np.empty((slots, n)),
+        ]
+        self.slots = 0
+        self.actions: list[tuple] = []  # the Pushes queued, by id
+        for a in list(S._cost_to_go):  # cost-to-go someone asked for before the search
+            self._build(a)
+
+    # -- states and ids -------------------------------------------------------------------
+    def encode(self, s: tuple) -> int:
+        i, j, b, a = s
+        return (a * self.bins + b) * self.n + i * self.ny + j
+
+    def decode(self, s: int) -> tuple[int, int, int, int]:
+        s = int(s)
+        i, j = divmod(s % self.n, self.ny)
+        return (i, j, (s // self.n) % self.bins, s // (self.n * self.bins))
+
+    def pid(self, pushes: tuple) -> int:
+        k = self.pid_of.get(pushes)
+        if k is None:
+            k = self.pid_of[pushes] = len(self.pushes_of)
+            self.pushes_of.append(pushes)
+            if k >= len(self.can_push):
+                self.can_push = _grown(self.can_push, False)
+                self.try_push = _grown(self.try_push, False)
+            S = self.S
+            self.can_push[k] = S._can_push(pushes)
+            self.try_push[k] = S.opts.allow_push and sum(pushes) < S.cfg.max_pushes
+        return k
+
+    def _sync(self, room: int) -> None:
+        """Room for `room` more entries and nodes, and a table slot entry per arrangement."""
+        while len(self.slot_of) < len(self.S.arrangements):
+            self.slot_of = _grown(self.slot_of, -1)
+        size, nodes = self.ctr[self.C.SIZE], self.ctr[self.C.NODES]
+        if size + room > len(self.heap[0]):
+            self.heap = tuple(_grown(a, None, size + room) for a in self.heap)
+        if nodes + room > len(self.nodes[0]):
+            self.nodes = tuple(_grown(a, None, nodes + room) for a in self.nodes)
+            keys = np.full(2 * len(self.nodes[0]), -1, np.int64)
+            vals = np.zeros(len(keys), np.int64)
+            self.C.rehash(self.keys, self.vals, keys, vals)
+            self.keys, self.vals = keys, vals
+        self.ctr[self.C.BUILT] = self.S.built
+
+    def _build(self, a: int) -> None:
+        """The tables of arrangement `a` in the next slot (`_Search.placements` and
+        `cost_to_go`, with the gripper's depth and drag masks when the rules use them)."""
+        S = self.S
+        ctg = S.cost_to_go(a)
+        table, near = S.placements(a)
+        self._sync(0)
+        if self.slots == len(self.tables[0]):
+            self.tables = [_grown(t) for t in self.tables]
+        slot, p_tab, near_tab, depth_tab, drag_tab, ctg_tab = self.slots, *self.tables
+        p_tab[slot], near_tab[slot], ctg_tab[slot] = table, near, ctg
+        if self.use_depth:
+            depth_tab[slot] = S.depths(a)
+        if self.use_drag:
+            drag_tab[slot] = S.drags(a)  # a mask over the 8 neighbours
+        self.slot_of[a] = slot
+        self.slots += 1
+
+    # -- the loop ---------------------------------------------------------------------------
+    def run(self, sources, pushes0) -> PlanResult:
+        C, S, ctr = self.C, self.S, self.ctr
+        pid0 = self.pid(pushes0)
+        self._sync(len(sources))
+        for s0, g0 in sources:
+            C.seed(self.encode(s0), g0, pid0, *self.heap, *self.nodes, self.keys, self.vals,
+                   ctr, self.h_rel, self.ip)  # fmt: skip
+        budget = S.problem.budget
+        while True:
+            self._sync(0)
+            event = C.search_loop(
+                *self.heap, *self.nodes, self.keys, self.vals, ctr, self.fl, self.slot_of,
+                self.can_push, self.try_push, *self.tables, *self.moves, self.h_rel, self.goal,
+                self.ip, self.fp,
+            )  # fmt: skip
+            expansions = int(ctr[C.EXPANSIONS])
+            if event == C.NEED_TABLES:
+                self._build(int(ctr[C.ARG]))
+            elif event == C.PUSH:
+                self._pushes()
+            elif event == C.GROW:
+                self._sync(int(self.ip[C.MARGIN]))
+            elif event == C.TIME:
+                if time.perf_counter() - S.t0 > budget.time_s:
+                    S.ran_out = "time"  # `plan` says which limit it was
+                    return S._result(self.planner, PlanStatus.BUDGET_EXHAUSTED, expansions)
+            elif event == C.BUDGET:
+                S.ran_out = "steps"
+                return S._result(self.planner, PlanStatus.BUDGET_EXHAUSTED, expansions)
+            elif event in (C.FOUND, C.GOAL_CHECK):
+                cur = int(ctr[C.CURRENT])
+                goal = self.decode(self.nodes[0][cur])
+                if event == C.FOUND or S._lands(goal):
+                    return S._found(self.planner, goal, self._chain(cur), expansions)
+            else:
+                message = "every reachable placement was searched"
+                return S._result(self.planner, PlanStatus.NO_PATH, expansions, message=message)
+
+    def _pushes(self) -> None:
+        """Queue the current state's Pushes (`_Search.pushes`), in their order."""
+        C, S = self.C, self.S
+        cur = int(self.ctr[C.CURRENT])
+        s = self.decode(self.nodes[0][cur])
+        pushes = self.pushes_of[int(self.nodes[3][cur])]
+        i, j, b, a = s
+        beside = int(S.placements(a)[1][b, i * self.ny + j])
+        found = list(S.pushes(s, pushes, beside))
+        if not found:
+            return
+        succ = np.array([self.encode(s2) for s2, _, _, _ in found], np.int64)
+        steps = np.array([step for _, step, _, _ in found], np.float64)
+        pids = np.array([self.pid(p2) for _, _, _, p2 in found], np.int64)
+        cs = np.array([action[1] for _, _, action, _ in found], np.float64)
+        ps = np.array([action[2] for _, _, action, _ in found], np.float64)
+        auxs = np.arange(len(self.actions), len(self.actions) + len(found), dtype=np.int64)
+        self.actions.extend(action for _, _, action, _ in found)
+        self._sync(len(found))
+        C.relax_batch(
+            succ, steps, pids, cs, ps, auxs, self.fl, *self.heap, *self.nodes, self.keys, self.vals,
+            self.ctr, self.slot_of, self.can_push, self.tables[4], self.h_rel, self.ip, self.fp,
+        )  # fmt: skip
+
+    def _chain(self, node: int) -> list[tuple]:
+        """(state before, action, state after) from the first source to `node`."""
+        state, _, _, _, parent, kinds, cs, ps, auxs = self.nodes
+        C, chain = self.C, []
+        while parent[node] >= 0:
+            prev, kind = int(parent[node]), int(kinds[node])
+            if kind == C.PUSHED:
+                action = self.actions[int(auxs[node])]
+            else:
+                action = ("move" if kind == C.MOVE else "rotate", float(cs[node]), float(ps[node]))
+            chain.append((self.decode(state[prev]), action, self.decode(state[node])))
+            node = prev
+        chain.reverse()
+        return chain
+
+
+def _grown(a: np.ndarray, fill=None, at_least: int = 0) -> np.ndarray:
+    """`a` in an array at least twice (and at least `at_least`) as long along its first
+    axis, `fill` past it (None: left as allocated): a power of two, as the state -> node
+    table needs."""
+    size, wanted = 1, max(2 * len(a), int(at_least))
+    while size < wanted:
+        size *= 2
+    out = np.empty((size, *a.shape[1:]), dtype=a.dtype)
+    if fill is not None:
+        out[len(a) :] = fill
+    out[: len(a)] = a
+    return out
