@@ -112,6 +112,17 @@ def test_the_same_when_the_step_budget_ends_the_search(maps, budget):
     assert_same(compiled, python)
 
 
+def test_the_same_when_the_wall_clock_cap_ends_the_search(maps):
+    """Checked every 512th expansion (the loop's `TIME` event): a cap already past stops
+    both loops there, with the same message; a cap far off lets them go on past it."""
+    compiled, python = both(maps["wall"], WALL_START, budget=Budget(time_s=1e-9))
+    assert compiled.status is PlanStatus.BUDGET_EXHAUSTED and compiled.expansions == 512
+    assert_same(compiled, python)
+    compiled, python = both(maps["wall"], WALL_START)
+    assert compiled.found and compiled.expansions > 512
+    assert_same(compiled, python)
+
+
 def test_the_queue_and_the_state_table_grow_without_changing_the_plan(maps, monkeypatch):
     """From 16 entries, the queue, the nodes and the state -> node table double many times
     (the table rehashed each time), and the arrangements' table slots too."""

@@ -715,7 +715,7 @@ class _Loop:
         )
         self.h_rel = np.ascontiguousarray(L.heuristic.ravel(), dtype=np.float64)
         self.goal = np.ascontiguousarray(np.stack(L.goal).reshape(L.bins, self.n))
-        cap = self.CAPACITY
+        cap = 1 << max(4, self.CAPACITY - 1).bit_length()  # a power of two, as `_find` needs
         self.heap = (np.empty(cap), np.empty(cap), np.empty(cap, np.int64), np.empty(cap, np.int64))
         f8, i8 = np.float64, np.int64
         self.nodes = tuple(
@@ -726,7 +726,7 @@ class _Loop:
         self.slot_of = np.full(64, -1, np.int64)
         self.pid_of: dict[tuple, int] = {}
         self.pushes_of: list[tuple] = []
-        self.can_push, self.try_push = np.zeros(16, np.bool_), np.zeros(16, np.bool_)
+        self.can_push = np.zeros(16, np.bool_)  # per pushes id: may a Push still come
         # Per table slot: P(s), the push mask, the depth and drag masks (one cell when the
         # rules do not use them), the cost-to-go.
         bins, n, slots = L.bins, self.n, 4
@@ -740,7 +740,7 @@ class _Loop:
             np.empty((slots, n)),
         ]
         self.slots = 0
-        self.actions: list[tuple] = []  # the Pushes queued, by id
+        self.actions: list[tuple] = []  # every Push a state offered, by id
         for a in list(S._cost_to_go):  # cost-to-go someone asked for before the search
             self._build(a)
 
@@ -761,10 +761,7 @@ class _Loop:
             self.pushes_of.append(pushes)
             if k >= len(self.can_push):
                 self.can_push = _grown(self.can_push, False)
-                self.try_push = _grown(self.try_push, False)
-            S = self.S
-            self.can_push[k] = S._can_push(pushes)
-            self.try_push[k] = S.opts.allow_push and sum(pushes) < S.cfg.max_pushes
+            self.can_push[k] = self.S._can_push(pushes)
         return k
 
     def _sync(self, room: int) -> None:
@@ -805,6 +802,7 @@ class _Loop:
         C, S, ctr = self.C, self.S, self.ctr
         pid0 = self.pid(pushes0)
         self._sync(len(sources))
+        self._check_interior(s for s, _ in sources)
         for s0, g0 in sources:
             C.seed(self.encode(s0), g0, pid0, *self.heap, *self.nodes, self.keys, self.vals,
                    ctr, self.h_rel, self.ip)  # fmt: skip
@@ -813,7 +811,7 @@ class _Loop:
             self._sync(0)
             event = C.search_loop(
                 *self.heap, *self.nodes, self.keys, self.vals, ctr, self.fl, self.slot_of,
-                self.can_push, self.try_push, *self.tables, *self.moves, self.h_rel, self.goal,
+                self.can_push, *self.tables, *self.moves, self.h_rel, self.goal,
                 self.ip, self.fp,
             )  # fmt: skip
             expansions = int(ctr[C.EXPANSIONS])
@@ -835,9 +833,11 @@ class _Loop:
                 goal = self.decode(self.nodes[0][cur])
                 if event == C.FOUND or S._lands(goal):
                     return S._found(self.planner, goal, self._chain(cur), expansions)
-            else:
+            elif event == C.EMPTY:
                 message = "every reachable placement was searched"
                 return S._result(self.planner, PlanStatus.NO_PATH, expansions, message=message)
+            else:
+                raise RuntimeError(f"the compiled A* loop returned an unknown event {event}")
 
     def _pushes(self) -> None:
         """Queue the current state's Pushes (`_Search.pushes`), in their order."""
@@ -850,6 +850,7 @@ class _Loop:
         found = list(S.pushes(s, pushes, beside))
         if not found:
             return
+        self._check_interior(s2 for s2, _, _, _ in found)
         succ = np.array([self.encode(s2) for s2, _, _, _ in found], np.int64)
         steps = np.array([step for _, step, _, _ in found], np.float64)
         pids = np.array([self.pid(p2) for _, _, _, p2 in found], np.int64)
@@ -862,6 +863,16 @@ class _Loop:
             succ, steps, pids, cs, ps, auxs, self.fl, *self.heap, *self.nodes, self.keys, self.vals,
             self.ctr, self.slot_of, self.can_push, self.tables[4], self.h_rel, self.ip, self.fp,
         )  # fmt: skip
+
+    def _check_interior(self, states) -> None:
+        """The loop reads a state's 8 neighbours unchecked: every state it is given must lie
+        inside the map's outer ring (which `placements` marks invalid, so the loop itself
+        never makes one there). A gripper wide enough never stands there, since it would
+        leave the map; this guards the memory the loop reads if one ever did."""
+        nx, ny = self.S.nx, self.S.ny
+        for i, j, _, _ in states:
+            if not (0 < i < nx - 1 and 0 < j < ny - 1):
+                raise RuntimeError(f"a search state on the map's outer ring: cell ({i}, {j})")
 
     def _chain(self, node: int) -> list[tuple]:
         """(state before, action, state after) from the first source to `node`."""

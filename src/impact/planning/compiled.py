@@ -26,6 +26,9 @@ from impact.robot.compiled import jit
 
 # Events `search_loop` returns.
 EMPTY, FOUND, BUDGET, NEED_TABLES, GOAL_CHECK, TIME, PUSH, GROW = range(8)
+# Where `search_loop` resumes (ctr[PHASE]): pop the next entry; the popped state's h (its
+# arrangement's tables now built); count the expansion (its goal refused); its successors.
+POP, H, COUNT, SUCCESSORS = range(4)
 # Slots of the counters array `ctr` and the floats array `fl`.
 SIZE, TIE, EXPANSIONS, NODES, PHASE, CURRENT, BUILT, ARG = range(8)
 CUR_F, CUR_G, CUR_H = range(3)
@@ -98,7 +101,7 @@ def _heap_pop(heap, ctr):
     return last
 
 
-_MIX = np.uint64(0x9E3779B97F4A7C15)  # Fibonacci hashing: the top bits of key x this
+_MIX = np.uint64(0x9E3779B97F4A7C15)  # Fibonacci hashing: a slot is the top bits of key x _MIX
 
 
 @jit
@@ -209,7 +212,7 @@ def seed(s0, g0, pid, hf, hg, ht, hn, state, g, closed, meta, parent, kinds, cs,
 
 @jit
 def search_loop(hf, hg, ht, hn, state, g, closed, meta, parent, kinds, cs, ps, auxs, keys,
-                vals, ctr, fl, slot_of, can_push, try_push, p_tab, near_tab, depth_tab,
+                vals, ctr, fl, slot_of, can_push, p_tab, near_tab, depth_tab,
                 drag_tab, ctg, offsets, move_c, h_rel, goal, ip, fp):  # fmt: skip
     """Run the search from where `ctr[PHASE]` says until an event (module docstring).
 
@@ -225,7 +228,7 @@ def search_loop(hf, hg, ht, hn, state, g, closed, meta, parent, kinds, cs, ps, a
     inf = np.inf
     while True:
         phase = ctr[PHASE]
-        if phase == 0:
+        if phase == POP:
             if ctr[SIZE] == 0:
                 return EMPTY
             if ctr[SIZE] + ip[MARGIN] > len(heap[0]) or ctr[NODES] + ip[MARGIN] > len(g):
@@ -237,14 +240,13 @@ def search_loop(hf, hg, ht, hn, state, g, closed, meta, parent, kinds, cs, ps, a
                 continue
             ctr[CURRENT] = node
             fl[CUR_F], fl[CUR_G] = f, gs
-            ctr[PHASE] = 1
-            phase = 1
+            ctr[PHASE] = phase = H
         cur = ctr[CURRENT]
         s = state[cur]
         at = s % n
         b = (s // n) % bins
         a = s // (n * bins)
-        if phase == 1:
+        if phase == H:
             slot = slot_of[a]
             if slot < 0:
                 ctr[ARG] = a
@@ -255,23 +257,23 @@ def search_loop(hf, hg, ht, hn, state, g, closed, meta, parent, kinds, cs, ps, a
                 return BUDGET
             if h_s == inf:
                 closed[cur] = True
-                ctr[PHASE] = 0
+                ctr[PHASE] = POP
                 continue
             if gs + h_s > f + 1e-9:
                 heap_push(heap, ctr, gs + h_s, -gs, cur)
-                ctr[PHASE] = 0
+                ctr[PHASE] = POP
                 continue
             closed[cur] = True
-            ctr[PHASE] = 2
+            ctr[PHASE] = COUNT
             if goal[b, at]:
                 return GOAL_CHECK if ip[LANDING] else FOUND
-            phase = 2
-        if phase == 2:
+            phase = COUNT
+        if phase == COUNT:
             ctr[EXPANSIONS] += 1
-            ctr[PHASE] = 3
+            ctr[PHASE] = SUCCESSORS
             if ctr[EXPANSIONS] % 512 == 0:
                 return TIME
-        # phase 3: the Moves and Rotates of the current state, then its Pushes in Python.
+        # SUCCESSORS: the Moves and Rotates of the current state, then its Pushes in Python.
         slot = slot_of[a]
         table = p_tab[slot]
         depth = depth_tab[slot]
@@ -309,8 +311,8 @@ def search_loop(hf, hg, ht, hn, state, g, closed, meta, parent, kinds, cs, ps, a
                     _relax(s2, fp[LAMBDA_R] + p, pid, ROTATE, fp[LAMBDA_R], p, -1, gs, cur,
                            heap, nodes, keys, vals, ctr, slot_of, can_push, ctg, h_rel,
                            ip, fp)  # fmt: skip
-        ctr[PHASE] = 0
-        if near_tab[slot, b, at] != 0 and try_push[pid]:
+        ctr[PHASE] = POP
+        if near_tab[slot, b, at] != 0 and can_push[pid]:
             return PUSH
 
 
@@ -335,7 +337,7 @@ def warm() -> None:
     )
     moves, h_rel, goal = (np.zeros(8, i8), np.zeros(8, f8)), np.zeros(1), np.zeros((1, 1), b1)
     ip, fp = np.ones(11, i8), np.zeros(2)
-    search_loop(*heap, *nodes, keys, vals, ctr, fl, slot_of, flags, flags, *tables, *moves,
+    search_loop(*heap, *nodes, keys, vals, ctr, fl, slot_of, flags, *tables, *moves,
                 h_rel, goal, ip, fp)  # fmt: skip
     empty_i, empty_f = np.zeros(0, i8), np.zeros(0, f8)
     relax_batch(empty_i, empty_f, empty_i, empty_f, empty_f, empty_i, fl, *heap, *nodes, keys,
