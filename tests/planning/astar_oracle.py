@@ -16,6 +16,13 @@ from impact.planning.types import PlanResult, PlanStatus
 class PythonLoopSearch(_Search):
     """`_Search` with the Python loop and successor function."""
 
+    def _h_for(self, s, pushes) -> float:
+        """h of a new state: `arrangement_h` once its arrangement's cost-to-go is known,
+        else the relaxed h (the search tightens it when it pops the state)."""
+        if s[3] in self._cost_to_go:
+            return self.arrangement_h(s, pushes)
+        return self.h[s[0] * self.ny + s[1]]
+
     def _loop(self, planner: str, sources, pushes0: tuple) -> PlanResult:
         g: dict = {}
         parent: dict = {}
@@ -27,7 +34,7 @@ class PythonLoopSearch(_Search):
             tie += 1
             heap.append((g0 + self.h[s0[0] * self.ny + s0[1]], -g0, tie, s0))
         heapq.heapify(heap)
-        goal, ny = self.goal, self.ny
+        goal, ny = [a.ravel().tolist() for a in self.L.goal], self.ny
         inf = math.inf
         # Ties in f go to the deeper node (larger g): same optimum, far fewer expansions
         # on the plateaus a grid with many equal-cost paths has.

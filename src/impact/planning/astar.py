@@ -248,7 +248,6 @@ class _Search:
         lam = problem.config.lambda_m
         self._offsets = tuple((di * self.ny + dj, di, dj, lam * d) for di, dj, d in NEIGHBOURS)
         self.h = layers.heuristic.ravel().tolist()
-        self.goal = [a.ravel().tolist() for a in layers.goal]
         # A state is (i, j, yaw bin, arrangement id): D is interned, so keys hash as ints.
         self.arrangements: list[tuple] = []
         self._arrangement_ids: dict[tuple, int] = {}
@@ -406,13 +405,6 @@ class _Search:
                 and any(n < cfg.max_pushes_per_object for n in pushes)
             )
         return can
-
-    def _h_for(self, s, pushes) -> float:
-        """h of a new state: `arrangement_h` once its arrangement's cost-to-go is known,
-        else the relaxed h (the search tightens it when it pops the state)."""
-        if s[3] in self._cost_to_go:
-            return self.arrangement_h(s, pushes)
-        return self.h[s[0] * self.ny + s[1]]
 
     def arrangement_h(self, s, pushes) -> float:
         """The admissible and consistent h of state s: a plan from s either pushes nothing
@@ -700,8 +692,8 @@ class _Loop:
         rule = cfg.move_contact if S.n_obj else "brush"
         self.use_depth, self.use_drag = rule != "brush", S.drag_cells > 0
         turns = min(cfg.max_rotate_bins, L.bins // 2) if L.bins > 1 else 0
-        ip = np.zeros(11, np.int64)
-        ip[C.NY], ip[C.N], ip[C.BINS], ip[C.MAX_ROT] = S.ny, self.n, L.bins, turns
+        ip = np.zeros(len(C.IP_SLOTS), np.int64)
+        ip[C.N], ip[C.BINS], ip[C.MAX_ROT] = self.n, L.bins, turns
         ip[C.RULE] = {"brush": C.BRUSH, "no_deeper": C.NO_DEEPER, "leave": C.LEAVE}[rule]
         ip[C.USE_DRAG], ip[C.USE_DEPTH] = self.use_drag, self.use_depth
         ip[C.LANDING] = S.landing is not None
@@ -716,13 +708,10 @@ class _Loop:
         self.h_rel = np.ascontiguousarray(L.heuristic.ravel(), dtype=np.float64)
         self.goal = np.ascontiguousarray(np.stack(L.goal).reshape(L.bins, self.n))
         cap = 1 << max(4, self.CAPACITY - 1).bit_length()  # a power of two, as `_find` needs
-        self.heap = (np.empty(cap), np.empty(cap), np.empty(cap, np.int64), np.empty(cap, np.int64))
-        f8, i8 = np.float64, np.int64
-        self.nodes = tuple(
-            np.zeros(cap, t) for t in (i8, f8, np.bool_, i8, i8, i8, f8, f8, i8)
-        )  # state, g, closed, pushes id, parent, kind, C(a), P(s), push action id
+        self.heap = tuple(np.empty(cap, t) for t in C.HEAP_DTYPES)
+        self.nodes = tuple(np.zeros(cap, t) for t in C.NODE_DTYPES)
         self.keys, self.vals = np.full(2 * cap, -1, np.int64), np.zeros(2 * cap, np.int64)
-        self.ctr, self.fl = np.zeros(8, np.int64), np.zeros(3)
+        self.ctr, self.fl = np.zeros(len(C.CTR_SLOTS), np.int64), np.zeros(len(C.FL_SLOTS))
         self.slot_of = np.full(64, -1, np.int64)
         self.pid_of: dict[tuple, int] = {}
         self.pushes_of: list[tuple] = []
@@ -732,12 +721,11 @@ class _Loop:
         bins, n, slots = L.bins, self.n, 4
         d_bins, d_n = (bins, n) if self.use_depth else (1, 1)
         r_bins, r_n = (bins, n) if self.use_drag else (1, 1)
+        shapes = ((slots, bins, n), (slots, bins, n), (slots, d_bins, d_n), (slots, r_bins, r_n))
+        *per_bin, per_cell = C.TABLE_DTYPES
         self.tables = [
-            np.empty((slots, bins, n)),
-            np.empty((slots, bins, n), np.int64),
-            np.zeros((slots, d_bins, d_n), np.int32),
-            np.zeros((slots, r_bins, r_n), np.uint8),
-            np.empty((slots, n)),
+            *(np.zeros(shape, t) for shape, t in zip(shapes, per_bin, strict=True)),
+            np.zeros((slots, n), per_cell),
         ]
         self.slots = 0
         self.actions: list[tuple] = []  # every Push a state offered, by id

@@ -30,12 +30,22 @@ EMPTY, FOUND, BUDGET, NEED_TABLES, GOAL_CHECK, TIME, PUSH, GROW = range(8)
 # arrangement's tables now built); count the expansion (its goal refused); its successors.
 POP, H, COUNT, SUCCESSORS = range(4)
 # Slots of the counters array `ctr` and the floats array `fl`.
-SIZE, TIE, EXPANSIONS, NODES, PHASE, CURRENT, BUILT, ARG = range(8)
-CUR_F, CUR_G, CUR_H = range(3)
+SIZE, TIE, EXPANSIONS, NODES, PHASE, CURRENT, BUILT, ARG = CTR_SLOTS = range(8)
+CUR_F, CUR_G = FL_SLOTS = range(2)
 # Slots of the integer parameters `ip`.
-NY, N, BINS, MAX_ROT, RULE, USE_DRAG, USE_DEPTH, LANDING, STEPS_LEFT, PER_ARR, MARGIN = range(11)
+N, BINS, MAX_ROT, RULE, USE_DRAG, USE_DEPTH, LANDING, STEPS_LEFT, PER_ARR, MARGIN = IP_SLOTS = (
+    range(10)
+)
 # Slots of the float parameters `fp`.
 LAMBDA_R, PUSH_FLOOR = range(2)
+# The arrays' types, which `warm` must pass as a search does: the queue (f, -g, tie, node);
+# per node its state, g, closed, pushes id, parent, kind, C(a), P(s), push action id; per
+# table slot P(s), the push mask, the gripper's depth, the drag mask (bins, n) and the
+# cost-to-go (n,).
+HEAP_DTYPES = (np.float64, np.float64, np.int64, np.int64)
+NODE_DTYPES = (np.int64, np.float64, np.bool_, np.int64, np.int64, np.int64, np.float64,
+               np.float64, np.int64)  # fmt: skip
+TABLE_DTYPES = (np.float64, np.int64, np.int32, np.uint8, np.float64)
 # Node kinds (how the node was last reached).
 SOURCE, MOVE, ROTATE, PUSHED = range(4)
 # `move_contact` rules.
@@ -136,7 +146,7 @@ def rehash(keys, vals, new_keys, new_vals):
 @jit
 def _h_of(s, pid, slot_of, can_push, ctg, h_rel, ip, fp):
     """h of state s with pushes `pid`: the arrangement's own h once its cost-to-go is
-    known (`_Search.arrangement_h`), else the relaxed h (`_Search._h_for`)."""
+    known (`_Search.arrangement_h`), else the relaxed h (the search tightens it at the pop)."""
     at = s % ip[N]
     slot = slot_of[s // (ip[N] * ip[BINS])]
     if slot < 0:
@@ -324,19 +334,15 @@ def warm() -> None:
     a machine's first run): a bench worker does it once, so the trials it forks inherit
     them. Each call returns at once (an empty queue, an empty batch, an empty table)."""
     i8, f8, b1 = np.int64, np.float64, np.bool_
-    heap = (np.zeros(1, f8), np.zeros(1, f8), np.zeros(1, i8), np.zeros(1, i8))
-    nodes = tuple(np.zeros(1, t) for t in (i8, f8, b1, i8, i8, i8, f8, f8, i8))
+    heap = tuple(np.zeros(1, t) for t in HEAP_DTYPES)
+    nodes = tuple(np.zeros(1, t) for t in NODE_DTYPES)
     keys, vals = np.full(2, -1, i8), np.zeros(2, i8)
-    ctr, fl, slot_of, flags = np.zeros(8, i8), np.zeros(3), np.full(1, -1, i8), np.zeros(1, b1)
-    tables = (
-        np.zeros((1, 1, 1), f8),
-        np.zeros((1, 1, 1), i8),
-        np.zeros((1, 1, 1), np.int32),
-        np.zeros((1, 1, 1), np.uint8),
-        np.zeros((1, 1), f8),
-    )
+    ctr, fl = np.zeros(len(CTR_SLOTS), i8), np.zeros(len(FL_SLOTS))
+    slot_of, flags = np.full(1, -1, i8), np.zeros(1, b1)
+    *per_bin, per_cell = TABLE_DTYPES
+    tables = (*(np.zeros((1, 1, 1), t) for t in per_bin), np.zeros((1, 1), per_cell))
     moves, h_rel, goal = (np.zeros(8, i8), np.zeros(8, f8)), np.zeros(1), np.zeros((1, 1), b1)
-    ip, fp = np.ones(11, i8), np.zeros(2)
+    ip, fp = np.ones(len(IP_SLOTS), i8), np.zeros(2)
     search_loop(*heap, *nodes, keys, vals, ctr, fl, slot_of, flags, *tables, *moves,
                 h_rel, goal, ip, fp)  # fmt: skip
     empty_i, empty_f = np.zeros(0, i8), np.zeros(0, f8)
