@@ -153,6 +153,42 @@ def test_the_arm_stays_in_the_plane_through_its_base_and_the_tool():
     assert abs(yaw - math.radians(135)) < 0.05
 
 
+def _hold_above_box(gap_m: float, config: SimConfig):
+    """Lower the tool onto the box's top to `gap_m` above it; (rollout, the gripper's
+    distance to the box, Bullet's contact distances robot-box at the end)."""
+    from impact.scene.assets import get_asset
+    from impact.sim._pybullet import pb
+
+    height = get_asset("cardboard_box").size_m[2]
+    with World.create(scene(ONE_BOX), config=config) as world:
+        o = world.origin_position("box")
+        top = o[2] + height
+        rollout = world.execute(
+            [Waypoint(o[0], o[1], top + 0.05), Waypoint(o[0], o[1], top + gap_m)]
+        )
+        gap = world.gripper_distance("box")
+        points = pb.getContactPoints(
+            bodyA=world.robot.body, bodyB=world.bodies["box"], physicsClientId=world.client
+        )
+    return rollout, gap, [p[8] for p in points]
+
+
+def test_a_contact_point_short_of_touching_is_no_touch():
+    """Bullet reports contact points before the bodies meet (here the fingers stop 0.6 mm
+    above the box and it reports two points 0.8 mm apart): those carry no force and are no
+    touch; lowered onto the box, the fingers touch it. A looser `touch_distance_m` counts
+    the near miss."""
+    rollout, gap, points = _hold_above_box(0.008, NO_JITTER)
+    assert rollout.end is ExecutionEnd.COMPLETED
+    assert 0.0 < gap < 0.002
+    assert points and min(points) > NO_JITTER.touch_distance_m  # reported, not touching
+    assert not rollout.contact.any()
+    loose = NO_JITTER.model_copy(update={"touch_distance_m": 0.002})
+    assert _hold_above_box(0.008, loose)[0].contact.any()
+    pressed, gap, _ = _hold_above_box(0.0, NO_JITTER)
+    assert gap < 0.0 and pressed.contact_seconds()["box"] > 0.05
+
+
 def test_path_into_a_book_stack_gets_stuck_and_logs_contact():
     with World.create(scene(BOOKS), config=NO_JITTER) as world:
         rollout = world.execute([Waypoint(0.55, 0.0, 0.25), Waypoint(0.55, 0.0, 0.01)])

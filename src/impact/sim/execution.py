@@ -56,6 +56,7 @@ def run_waypoints(
     stuck_steps = round(cfg.stuck_after_s / dt)
     log_every = max(1, round(cfg.pose_log_interval_s / dt))
 
+    touch_m = cfg.touch_distance_m  # a contact point farther apart is no touch
     contact_rows: list[np.ndarray] = []
     tool_rows: list[tuple[float, float, float, float]] = []
     pose_times = [0.0]
@@ -92,7 +93,7 @@ def run_waypoints(
         row = np.zeros(len(bodies), dtype=bool)
         for c in pb.getContactPoints(bodyA=robot.body, physicsClientId=client):
             j = body_index.get(c[2])
-            if j is not None:
+            if j is not None and c[8] <= touch_m:  # c[8]: the points' signed distance
                 row[j] = True
         contact_rows.append(row)
         if recorder is not None:
