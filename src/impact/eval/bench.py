@@ -82,9 +82,6 @@ class BenchSpec:
     # The methods of a (scene, seed) share one observation and fusion (local executor only:
     # Ray workers may be on machines that cannot see --out). Results are the same either way.
     share_perception: bool = True
-    # Each local worker builds a (scene, seed)'s world once, before it forks the trials that
-    # run in it (`eval/worlds.py`; with the perception share only). The same rows either way.
-    share_worlds: bool = True
 
     def arguments(self) -> dict[str, Any]:
         out = {f.name: getattr(self, f.name) for f in dataclasses.fields(self)}
@@ -350,11 +347,7 @@ def run_bench(
         todo, stored = _pending(store, planned, spec.retry_errors)
         pictures = _pictures_for(spec, planned, todo)
         share = _share_for(spec, executor_factory)
-        trial_fn = (
-            BenchTrial(pictures, share, share is not None and spec.share_worlds)
-            if pictures or share
-            else None
-        )
+        trial_fn = BenchTrial(pictures, share) if pictures or share else None
         factory = executor_factory or _executor_for(spec, trial_fn)
         executor = factory()  # Ray may be missing: exit 2
         finished = False
@@ -465,12 +458,10 @@ def _pictures_for(
 @dataclass(frozen=True)
 class BenchTrial:
     """The trial function of a bench run: `run_trial` with the run's pictures and its
-    perception share (picklable: the pool ships it to workers). With `worlds`, the worker
-    builds each trial's world before it forks the trial (`eval/worlds.py`)."""
+    perception share (picklable: the pool ships it to workers)."""
 
     pictures: BenchPictures | None
     share: PerceptionShare | None
-    worlds: bool = False
 
     def __call__(self, request: TrialRequest) -> TrialResult:
         from impact.eval.trial import run_trial

@@ -81,14 +81,9 @@ def run_in_worker(
     and every trial forked from it inherits them (`sim.world.warm_mesh_cache`, and the arm's
     reach band, `robot.kinematics.warm_reach`, and the compiled loops of the robot model
     and the A*, `robot.compiled.warm` and `planning.compiled.warm`); likewise what a method
-    loads once (`Method.warm`: LAPP's sentence encoder). A trial function with `worlds`
-    has the trial's world built here, before the fork (`eval/worlds.py`)."""
+    loads once (`Method.warm`: LAPP's sentence encoder)."""
     _warm(request.scene)
     _warm_method(request.method)
-    if getattr(trial_fn, "worlds", False):
-        from impact.eval import worlds
-
-        worlds.prepare(request)
     return run_trial_limited(request, limit_s, trial_fn)
 
 

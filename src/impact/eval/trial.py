@@ -12,7 +12,6 @@ from typing import TYPE_CHECKING
 
 import numpy as np
 
-from impact.eval import worlds
 from impact.eval.methods import METHODS, CostSource
 from impact.eval.metrics import no_motion_metrics, trial_metrics
 from impact.eval.pipeline import Stopwatch, perceive, reference_costs, trial_streams
@@ -203,17 +202,11 @@ def _run(request: TrialRequest, files: TrialFiles | None, share) -> TrialResult:
     # the robot without its visual meshes: the same physics, some 50 ms sooner.
     visual = shared is None or files is not None or method.replan or config.sim.gui
     lap("observe")
-    # A bench worker may have built this (scene, seed)'s world before it forked the trial
-    # (`eval/worlds.py`, with the visual meshes): the same world, not built again.
-    inherited = worlds.take(spec, request)
-    built = inherited[0] if inherited else None
     with (
-        built or World.create(spec, seed=request.seed, config=config.sim, visual=visual) as world,
+        World.create(spec, seed=request.seed, config=config.sim, visual=visual) as world,
         _pictures(files, spec, world) as pictures,
     ):
         lap("world")
-        if inherited:
-            times["world"] += inherited[1]  # the worker's build, for the trial it was built for
         observation, voxels = shared if shared else (world.observe(), None)
         lap("observe")
         rated = None
