@@ -700,7 +700,9 @@ class _Loop:
         ip[C.STEPS_LEFT] = S.problem.budget.steps - S.spent
         ip[C.PER_ARR] = S.problem.budget.arrangement_steps
         ip[C.MARGIN] = len(NEIGHBOURS) + 2 * turns + 1  # the successors of one pop, a re-queue
-        self.ip, self.fp = ip, np.array([cfg.lambda_r, S.push_floor])
+        fp = np.zeros(len(C.FP_SLOTS))
+        fp[C.LAMBDA_R], fp[C.PUSH_FLOOR] = cfg.lambda_r, S.push_floor
+        self.ip, self.fp = ip, fp
         self.moves = (
             np.array([off for off, _, _, _ in S._offsets], np.int64),
             np.array([c for _, _, _, c in S._offsets], np.float64),

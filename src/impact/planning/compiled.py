@@ -37,7 +37,7 @@ N, BINS, MAX_ROT, RULE, USE_DRAG, USE_DEPTH, LANDING, STEPS_LEFT, PER_ARR, MARGI
     range(10)
 )
 # Slots of the float parameters `fp`.
-LAMBDA_R, PUSH_FLOOR = range(2)
+LAMBDA_R, PUSH_FLOOR = FP_SLOTS = range(2)
 # The arrays' types, which `warm` must pass as a search does: the queue (f, -g, tie, node);
 # per node its state, g, closed, pushes id, parent, kind, C(a), P(s), push action id; per
 # table slot P(s), the push mask, the gripper's depth, the drag mask (bins, n) and the
@@ -342,7 +342,7 @@ def warm() -> None:
     *per_bin, per_cell = TABLE_DTYPES
     tables = (*(np.zeros((1, 1, 1), t) for t in per_bin), np.zeros((1, 1), per_cell))
     moves, h_rel, goal = (np.zeros(8, i8), np.zeros(8, f8)), np.zeros(1), np.zeros((1, 1), b1)
-    ip, fp = np.ones(len(IP_SLOTS), i8), np.zeros(2)
+    ip, fp = np.ones(len(IP_SLOTS), i8), np.zeros(len(FP_SLOTS))
     search_loop(*heap, *nodes, keys, vals, ctr, fl, slot_of, flags, *tables, *moves,
                 h_rel, goal, ip, fp)  # fmt: skip
     empty_i, empty_f = np.zeros(0, i8), np.zeros(0, f8)

@@ -68,8 +68,8 @@ class SimConfig(BaseModel):
     # A robot link touches an object when a contact point between them is at most this far
     # apart (Bullet's signed distance, metres). Bullet reports contact points up to its
     # contact breaking threshold, so links 1-20 mm from an object came back as "contacts"
-    # with no force; points that carry force lie within 0.35 mm (measured over 7 trials,
-    # docs/architecture.md, "Execution"). What counts as touched decides path cost, contact
-    # duration and success (the paper's metrics, Sec. V-D).
+    # with no force; points that carry force lie within 0.35 mm (benchmarks/contact_distances.py;
+    # docs/architecture.md, "Trials and metrics"). What counts as touched decides path cost,
+    # contact duration and success (the paper's metrics, Sec. V-D).
     touch_distance_m: float = Field(default=0.0005, ge=0)
     cameras: tuple[CameraConfig, ...] = Field(default_factory=default_cameras)

@@ -93,7 +93,7 @@ def run_waypoints(
         row = np.zeros(len(bodies), dtype=bool)
         for c in pb.getContactPoints(bodyA=robot.body, physicsClientId=client):
             j = body_index.get(c[2])
-            if j is not None and c[8] <= touch_m:  # c[8]: the points' signed distance
+            if j is not None and c[8] <= touch_m:  # c[8]: the point's signed distance
                 row[j] = True
         contact_rows.append(row)
         if recorder is not None:
