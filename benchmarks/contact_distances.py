@@ -5,7 +5,8 @@ Run: .venv/bin/python benchmarks/contact_distances.py [SCENE:METHOD:SEED ...]
 Each trial runs as `impact plan` would (offline costs); every point that
 `getContactPoints(bodyA=robot)` returns during execution is counted, with its signed
 distance (Bullet's field 8) and its normal force (field 9). The default trials are those
-of docs/architecture.md ("Trials and metrics").
+of docs/architecture.md ("Trials and metrics"); `mixed_*` scenes are read from --scene-dir,
+written by `impact scenes generate mixed --count 30 --seed 1 --out out/gen_tune`.
 """
 
 from __future__ import annotations
